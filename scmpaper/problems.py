@@ -130,13 +130,21 @@ class PIDProblem(Problem):
         return continuous.step_objectives(loops.A, loops.B, loops.C, loops.D,
                                           t_final=self.t_final)
 
+    def responses(self, X: np.ndarray, n_points: int = 2001) -> StepResponse:
+        """Closed-form step responses of a batch of designs on ``[0, t_final]``.
+
+        Returns a StepResponse whose ``y`` and ``u`` have shape (n, n_points).
+        """
+        loops = self.closed_loop(as_designs(X, 3))
+        t = np.linspace(0.0, self.t_final, n_points)
+        y = continuous.step_response(loops.A, loops.B, loops.C, loops.D, t)
+        u = continuous.step_response(loops.A, loops.B, loops.Cu, loops.Du, t)
+        return StepResponse(t, y, u)
+
     def response(self, x: np.ndarray, n_points: int = 2001) -> StepResponse:
         """Closed-form step response of design x on ``[0, t_final]``."""
-        loop = self.closed_loop(as_designs(x, 3)[:1])
-        t = np.linspace(0.0, self.t_final, n_points)
-        y = continuous.step_response(loop.A, loop.B, loop.C, loop.D, t)[0]
-        u = continuous.step_response(loop.A, loop.B, loop.Cu, loop.Du, t)[0]
-        return StepResponse(t, y, u)
+        t, y, u = self.responses(as_designs(x, 3)[:1], n_points)
+        return StepResponse(t, y[0], u[0])
 
 
 @dataclass
@@ -195,13 +203,20 @@ class LQRDelayProblem(Problem):
         return digital.step_objectives(loops.A, loops.B, loops.C, dt=self.dt,
                                        n_steps=self.n_steps)
 
+    def responses(self, X: np.ndarray) -> StepResponse:
+        """Sampled step responses of a batch of designs: ``t = k dt``, k = 0..n_steps.
+
+        Returns a StepResponse whose ``y`` and ``u`` have shape (n, n_steps + 1).
+        """
+        loops = self.closed_loop(as_designs(X, self.n_var))
+        y = digital.step_response(loops.A, loops.B, loops.C, self.n_steps)
+        u = digital.step_response(loops.A, loops.B, loops.Cu, self.n_steps)
+        return StepResponse(self.dt * np.arange(self.n_steps + 1), y, u)
+
     def response(self, x: np.ndarray) -> StepResponse:
         """Sampled step response of design x: ``t = k dt`` for k = 0..n_steps."""
-        loop = self.closed_loop(as_designs(x, self.n_var)[:1])
-        y = digital.step_response(loop.A, loop.B, loop.C, self.n_steps)[0]
-        u = digital.step_response(loop.A, loop.B, loop.Cu, self.n_steps)[0]
-        t = self.dt * np.arange(self.n_steps + 1)
-        return StepResponse(t, y, u)
+        t, y, u = self.responses(as_designs(x, self.n_var)[:1])
+        return StepResponse(t, y[0], u[0])
 
 
 def pid_oscillator(omega_n: float = 5.0, zeta: float = 0.01, t_final: float = 20.0) -> PIDProblem:

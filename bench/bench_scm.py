@@ -1,0 +1,98 @@
+"""Benchmark of the SCM engine: the 3-D triangle problem on a 100 x 100 x 100 grid.
+
+Run ``python bench/bench_scm.py [--divisions 100] [--cvxpy-cells 300]``. Prints the end-to-end
+time of :func:`scmpaper.scm.solve` (fast Fliege-Svaiter backend), the time spent in ``fun``,
+the method's own overhead per cell and a breakdown of that overhead by stage; then, as
+baselines measured in the same run, the cvxpy backend's throughput beside the fast one and the
+sequential Hsu unravelling beside the vectorised one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from scmpaper.cellmap import descent_map, fd_jacobian
+from scmpaper.descent import fliege_svaiter
+from scmpaper.grid import CellGrid
+from scmpaper.pareto import nondominated
+from scmpaper.scm import _local_map, solve
+from scmpaper.testproblems import triangle_problem
+from scmpaper.unravel import unravel, unravel_reference
+
+
+def timed(f, *args, **kwargs):
+    t0 = time.perf_counter()
+    out = f(*args, **kwargs)
+    return out, time.perf_counter() - t0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--divisions", type=int, default=100)
+    parser.add_argument("--cvxpy-cells", type=int, default=300)
+    parser.add_argument("--reference-cells", type=int, default=200_000)
+    args = parser.parse_args()
+
+    problem = triangle_problem()
+    div = (args.divisions,) * 3
+    n = int(np.prod(div))
+    print(f"triangle problem, 3 objectives, grid {div}: {n:,} cells")
+
+    result, total = timed(solve, problem, problem.bounds, div, progress=False)
+    overhead = total - result.fun_seconds
+    print(f"solve end to end          {total:8.2f} s   (target <= 30 s)")
+    print(f"  time in fun             {result.fun_seconds:8.2f} s   "
+          f"({result.n_evaluations:,} evaluations)")
+    print(f"  method overhead         {overhead:8.2f} s   = {1e6 * overhead / n:.2f} us per cell")
+    print(f"  Pareto cells            {result.n_pareto:8d}   "
+          f"(candidates {result.candidates.size}, groups {result.rounds[0].n_groups})")
+
+    # Breakdown of the overhead, stage by stage, on the same data.
+    g = CellGrid(problem.bounds, div)
+    cells = g.all_cells()
+    F = problem(g.centres(cells))
+    J, t_jac = timed(fd_jacobian, g, cells, F)
+    V, t_fs = timed(fliege_svaiter, J * g.widths)
+    image, t_map = timed(descent_map, g, cells, F)
+    local = _local_map(cells, image, g.n_cells)
+    un, t_unr = timed(unravel, local, sink=n)
+    cand = np.flatnonzero(un.periodic[:-1])
+    _, t_nd = timed(nondominated, F[cand])
+    print("  breakdown: finite-difference Jacobian "
+          f"{t_jac:.2f} s, Fliege-Svaiter (fast) {t_fs:.2f} s, whole descent map {t_map:.2f} s "
+          f"(incl. both), unravel {t_unr:.2f} s, non-dominance filter {t_nd:.3f} s")
+
+    # Baseline 1: the cvxpy backend of (14) on a subset of the same Jacobians.
+    m = min(args.cvxpy_cells, n)
+    sub = np.random.default_rng(0).choice(n, m, replace=False)
+    Js = J[sub] * g.widths
+    fliege_svaiter(Js[:2], backend="cvxpy")  # compile the parameterised problem once
+    Vc, t_cvx = timed(fliege_svaiter, Js, backend="cvxpy")
+    fast_rate, cvx_rate = n / t_fs, m / t_cvx
+    print(f"Fliege-Svaiter throughput: fast {fast_rate:,.0f} cells/s, cvxpy {cvx_rate:,.0f} "
+          f"cells/s on {m} cells; ratio fast / cvxpy = {fast_rate / cvx_rate:,.0f}; "
+          f"max |v_fast - v_cvxpy| = {np.max(np.abs(V[sub] - Vc)):.1e}")
+
+    # Baseline 2: the sequential unravelling on the map restricted to a prefix of the grid.
+    k = min(args.reference_cells, n)
+    small = np.where(local[:k] < k, local[:k], k)  # cells leaving the prefix go to a sink
+    small = np.append(small, k)
+    ref, t_ref = timed(unravel_reference, small, sink=k)
+    vec, t_vec = timed(unravel, small, sink=k)
+    same = all(np.array_equal(a, b) for a, b in zip(ref[:3], vec[:3], strict=True))
+    print(f"unravel on {k:,} cells: reference {t_ref:.2f} s, vectorised {t_vec:.3f} s, "
+          f"ratio {t_ref / t_vec:,.0f}, identical: {same}")
+
+    # Vectorised unravelling at 10^7 cells: a descent-like map (chains into fixed points).
+    big = 10_000_000
+    chain = np.maximum(np.arange(big) - 1, 0)
+    chain[::1000] = np.arange(0, big, 1000)
+    _, t_big = timed(unravel, chain)
+    print(f"unravel on {big:,} cells (10^4 chains of 1000 steps): {t_big:.2f} s")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,225 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Section 4.2 — PID gains as design parameters: a lightly damped oscillator
+#
+# The paper's second example (Hernández et al. 2013, Sect. 4.2, Figs. 5–8) tunes the gains
+# $\mathbf{k} = [k_p, k_i, k_d]$ of the PID law (24) — derivative on the output — for the
+# oscillator (23) with $\omega_n = 5$, $\zeta = 0.01$, over the box (25), minimising the peak
+# time $t_p$, the overshoot $M_p$ and the integrated absolute error $e_{IAE}$ over
+# $T_{ss} = 20$ s. The SCM runs on 30 × 18 × 8 cells, then refines the Pareto cells with
+# 7 × 7 × 7 subdivisions. The paper reports 5,961 Pareto cells and a "fine structure" of the
+# front that "cannot be readily obtained with random search algorithms". We recompute it,
+# show the structure and explain it, and check against the exact answer on the finest grid.
+#
+# The objectives come from the closed-form step response of the third-order closed loop in
+# the state $[x, \dot x, \int (r - x)]$: the peak by root finding on $\dot y$, $e_{IAE}$ by
+# exact integration between the zero crossings of the error — never from a sampled response,
+# whose grid would hide exactly the structure the paper is about.
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+
+from scmpaper import figures, paper, reproduce, views
+from scmpaper.problems import pid_oscillator
+
+problem = pid_oscillator()
+print(problem.name)
+print("design box (25):", dict(zip(problem.variable_names, problem.bounds.tolist(), strict=True)))
+print("grid:", " x ".join(map(str, problem.divisions)), "cells, refined", problem.refine)
+
+# %% [markdown]
+# ## The SCM runs (Sect. 3.1): first pass and refinement
+#
+# Three runs: the paper's 7 × 7 × 7 refinement with the Fliege–Svaiter descent map; the
+# 3 × 3 × 3 refinement that the Fig. 8 design points to (its gains are centres of a 3 × 3 × 3
+# split of the first grid, see below); and the gradient-free dominance map with 7 × 7 × 7.
+
+# %%
+runs = {
+    "descent 7x7x7": reproduce.sect42(),
+    "descent 3x3x3": reproduce.sect42(refine=((3, 3, 3),)),
+    "dominance 7x7x7": reproduce.sect42(map="dominance"),
+}
+for name, r in runs.items():
+    print(name)
+    print(reproduce.format_rounds(r.result.rounds))
+run = runs["descent 7x7x7"]
+res = run.result
+
+# %% NBVAL_IGNORE_OUTPUT
+for name, r in runs.items():
+    secs = ", ".join(f"{x.seconds:.2f}" for x in r.result.rounds)
+    print(f"{name:16s} wall time {r.seconds:6.2f} s  (rounds: {secs})")
+
+# %% [markdown]
+# The Fig. 8 gains are centres of the first grid split 3 × 3 × 3:
+
+# %%
+print(reproduce.fig8_cell_check(problem))
+
+# %% [markdown]
+# ## Fig. 5: the Pareto set in $[k_p, k_i, k_d]$
+
+# %%
+fig = figures.scatter3d(res.pareto_set, problem.variable_names, size=2,
+                        title="Fig. 5: Pareto set (colour: k_d)")
+plt.show()
+fig = figures.projections(res.pareto_set, problem.variable_names, size=2,
+                          title="Fig. 5 as projections")
+plt.show()
+
+# %% [markdown]
+# ## Fig. 6: the Pareto front in $[t_p, M_p, e_{IAE}]$
+#
+# Click a point of the interactive view to see that design's step response and control.
+
+# %%
+fig = figures.scatter3d(res.pareto_front, problem.objective_names, size=2,
+                        color=res.pareto_front[:, 1], color_name="M_p",
+                        title="Fig. 6: Pareto front (colour: M_p)")
+plt.show()
+
+# %% NBVAL_IGNORE_OUTPUT
+views.linked_view(problem, res.pareto_set, res.pareto_front, color="M_p",
+                  title="Sect. 4.2: Pareto front (click a point)")
+
+# %% [markdown]
+# ## The fine structure of the front, and where it comes from
+#
+# Seen in projection, the front is not one smooth surface but a family of strands. Where do
+# they come from? The Pareto set tells: almost all of it lies in a sheet a few cells thick
+# along two faces of the design box, $k_p = 50$ and $k_d = 2$ (within 2 % of the box's extent),
+# the largest proportional and derivative gains allowed — more gain is faster and better
+# damped, so those bounds are active. Near those faces the cells form a regular lattice, and
+# each strand of the front is the image of one lattice line: a line of constant $k_i$ near
+# the face $k_d = 2$, of constant $k_d$ near the face $k_p = 50$.
+
+# %%
+faces = reproduce.box_faces(problem, res.pareto_set)
+print(reproduce.format_faces(faces, res.pareto_set, problem))
+fig = figures.faces(res.pareto_front, res.pareto_set, faces, problem.variable_names)
+plt.show()
+
+# %% [markdown]
+# If the strands are lattice lines, their number must follow the grid: the 3 × 3 × 3
+# refinement should show 3/7 as many as the 7 × 7 × 7 one, and a continuous Pareto front
+# would show none. That is what happens — the "fine structure" is the trace of the grid on
+# a front whose boundary parts are smooth 2-D surfaces:
+
+# %%
+for name in ("descent 3x3x3", "descent 7x7x7"):
+    r = runs[name].result
+    f = reproduce.box_faces(problem, r.pareto_set)
+    print(f"{name}: {reproduce.count_strands(r.pareto_set, f)}")
+
+# %% [markdown]
+# Two more features shape the front:
+#
+# * **Overshoot or none.** A group of Pareto designs never exceeds the reference ($M_p = 0$):
+#   their largest value is the first peak, below 1. They trade $t_p$ against $e_{IAE}$ only,
+#   and their strands bend where $M_p$ reaches 0 (the kink near $t_p \approx 0.125$ s).
+# * **Which peak is the largest.** $t_p$ is the time of the largest value on $[0, T_{ss}]$;
+#   a jump from the first local peak to a later one would tear the front. On this Pareto set
+#   it does not happen except for designs whose response creeps up to the end of the horizon:
+
+# %%
+order = reproduce.peak_order(problem, res.pareto_set, res.pareto_front)
+print(reproduce.format_strands(order, res.pareto_front))
+
+# %% [markdown]
+# A zoom on the low-$t_p$ corner of the front, and the responses of a few designs on
+# different strands:
+
+# %%
+picks = reproduce.strand_examples(res.pareto_front, res.pareto_set, faces)
+fig = figures.zoom(res.pareto_front, faces, picks, [problem.response(res.pareto_set[i])
+                                                    for i in picks], t_p_max=0.3)
+plt.show()
+
+# %% [markdown]
+# ## Fig. 7: the closed-loop poles over the Pareto set
+#
+# The paper notes that the poles cluster along the ±45° lines — a damping ratio of about
+# 0.7 for the dominant pair, as classical design intuition suggests.
+
+# %%
+poles = problem.poles(res.pareto_set)
+fig = figures.poles(poles, color=res.pareto_front[:, 1], color_name="M_p", diagonals=True,
+                    title="Fig. 7: closed-loop poles over the Pareto set (colour: M_p)")
+plt.show()
+print(reproduce.pole_summary(poles))
+
+# %% [markdown]
+# ## Fig. 8: step response and control of the design with the smallest $e_{IAE}$
+
+# %%
+x_best, f_best = reproduce.smallest(run, "e_IAE")
+t, y, u = problem.response(x_best, n_points=4001)
+title = (f"[kp, ki, kd] = [{x_best[0]:.4f}, {x_best[1]:.4f}, {x_best[2]:.4f}]\n"
+         f"t_p = {f_best[0]:.4f} s, M_p = {f_best[1]:.4f}, e_IAE = {f_best[2]:.4f}")
+fig = figures.step_response(t, y, u, title=title)
+plt.show()
+print(title)
+g8 = np.array(paper.SECT42["fig8_gains"])
+f8 = problem.evaluate(g8[None])[0]
+print(f"paper's Fig. 8 design {g8.tolist()}: t_p = {f8[0]:.4f}, M_p = {f8[1]:.4f}, "
+      f"e_IAE = {f8[2]:.4f}")
+
+# %% [markdown]
+# ## Ground truth: every centre of the finest grid
+#
+# The 7 × 7 × 7 refinement ends on a 210 × 126 × 56 grid: 1,481,760 cells. We evaluate every
+# centre by brute force and filter for non-dominance; the result is the true Pareto set *of
+# the grid* to compare SCM with. Because both live on the same grid, the comparison is a
+# comparison of cell sets; the distance between the fronts is measured in objectives
+# normalised by the true front's ideal and nadir points.
+
+# %%
+truth = reproduce.brute_force(problem, refine=(7, 7, 7))
+print(f"true non-dominated cells: {truth.cells.size} of {truth.n_evaluations} evaluated")
+comparison = {name: reproduce.compare(r, truth) for name, r in runs.items()
+              if r.refine == ((7, 7, 7),)}
+print(reproduce.format_comparison(comparison, truth))
+
+# %% NBVAL_IGNORE_OUTPUT
+print(f"brute force wall time: {truth.seconds:.1f} s")
+
+# %%
+fronts = {name: runs[name].result.pareto_front for name in comparison}
+missed = {name: reproduce.missed(runs[name], truth) for name in comparison}
+fig = figures.truth_comparison(truth.front, fronts, missed)
+plt.show()
+
+# %% [markdown]
+# ## Reproduction table
+
+# %% NBVAL_IGNORE_OUTPUT
+print(reproduce.format_table(reproduce.table_sect42(run)))
+
+# %% [markdown]
+# The same table without the timing row, compared by the notebook regression:
+
+# %%
+print(reproduce.format_table(reproduce.table_sect42(run)[:-1]))
+
+# %% [markdown]
+# ## The saved result
+#
+# `data/sect42_pid_pareto.csv` holds the descent-map Pareto set and front of the 7 × 7 × 7
+# run with its parameters and the package version; `scmpaper reproduce sect42` regenerates it.
+
+# %%
+print("saved file agrees with this run:", reproduce.same_cells(reproduce.load_saved("sect42"), run))

@@ -1,0 +1,280 @@
+"""Simple cell maps for multi-objective optimisation (Sect. 3.1 of the paper).
+
+A cell set is a sorted int64 array ``cells`` of flat indices in a :class:`~scmpaper.grid.CellGrid`
+with the objective values ``F`` (n, k) at their centres, non-finite values already replaced by
+``+inf``. A cell map gives every cell its image: a flat index in the same grid, or
+:data:`~scmpaper.grid.SINK`. Two maps are provided, both built from the centre values alone:
+
+* :func:`descent_map`: the descent map (12) with the Fliege-Svaiter direction (13)-(14) of the
+  finite-difference Jacobian :func:`fd_jacobian` taken over the cell partition;
+* :func:`dominance_map`: a gradient-free map to the neighbour that dominates the cell most.
+
+Both maps only ever move a cell to a cell whose centre value **Pareto-dominates** its own
+(``<=`` in every objective, ``<`` in one), or leave it where it is. Dominance is a strict partial
+order, so such a map has no cycles longer than one: its periodic cells are exactly its fixed
+points, the cells no candidate image dominates (the paper's "almost always period-1" becomes
+"always"). Hsu's unravelling (:mod:`scmpaper.unravel`) still runs on the map as it is.
+
+Cells whose own value is not finite map to the sink: they carry no information about a
+descent direction and can never be Pareto optimal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .grid import SINK, CellGrid
+
+ValuesOutside = Callable[[np.ndarray], np.ndarray]
+"""Callback giving centre values (m, k), non-finite as +inf, of cells (m,) outside the set."""
+
+
+def positions(cells: np.ndarray, query: np.ndarray, n_cells: int | None = None) -> np.ndarray:
+    """Positions in the sorted cell set ``cells`` of flat indices ``query``; -1 if absent.
+
+    ``SINK`` entries of ``query`` give -1. When ``cells`` is the whole grid (its length equals
+    ``n_cells``) the position is the index itself and no search is needed.
+    """
+    query = np.asarray(query, dtype=np.int64)
+    if n_cells is not None and cells.size == n_cells:
+        return query.copy()
+    if cells.size == 0:
+        return np.full(query.shape, -1, dtype=np.int64)
+    pos = np.searchsorted(cells, query)
+    pos = np.minimum(pos, cells.size - 1)
+    return np.where((cells[pos] == query) & (query >= 0), pos, -1)
+
+
+def pareto_dominates(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Row-wise Pareto dominance ``A < B``: ``all(A <= B)`` and ``any(A < B)``, shape (n,)."""
+    return np.all(A <= B, axis=-1) & np.any(A < B, axis=-1)
+
+
+def _check_set(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1)
+    F = np.asarray(F, dtype=float)
+    if F.ndim != 2 or F.shape[0] != cells.size:
+        raise ValueError(f"F must have shape ({cells.size}, k) to match cells; got {F.shape}")
+    if cells.size and (np.any(np.diff(cells) <= 0) or cells[0] < 0
+                       or cells[-1] >= grid.n_cells):
+        raise ValueError("cells must be sorted, unique flat indices of the grid")
+    return cells, np.where(np.isnan(F), np.inf, F)
+
+
+def fd_jacobian(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Finite-difference Jacobian over the cell partition, from centre values only.
+
+    Parameters
+    ----------
+    grid : CellGrid
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+
+    Returns
+    -------
+    J : ndarray, shape (n, k, q)
+        ``J[i, :, j]`` approximates ``dF/dx_j`` at the centre of cell i, in the units of x:
+        the central difference ``(F(c + w_j e_j) - F(c - w_j e_j)) / (2 w_j)`` where both axis
+        neighbours are in ``cells`` with finite values, the one-sided difference where only one
+        is, and zero where neither is (or where the cell's own value is not finite).
+    """
+    cells, F = _check_set(grid, cells, F)
+    n, k = F.shape
+    J = np.zeros((n, k, grid.q))
+    if n == 0:
+        return J
+    finite = np.all(np.isfinite(F), axis=1)
+    pos = positions(cells, grid.axis_neighbours(cells), grid.n_cells)
+    ok = pos >= 0
+    ok[ok] = finite[pos[ok]]
+    ok &= finite[:, None]
+    for j, w in enumerate(grid.widths):
+        lo_ok, hi_ok = ok[:, 2 * j], ok[:, 2 * j + 1]
+        # Where a neighbour is missing use the cell's own value: the difference then becomes
+        # one-sided with the right denominator below.
+        f_lo = np.where(lo_ok[:, None], F[pos[:, 2 * j]], F)
+        f_hi = np.where(hi_ok[:, None], F[pos[:, 2 * j + 1]], F)
+        span = (lo_ok.astype(float) + hi_ok) * w
+        with np.errstate(invalid="ignore", divide="ignore"):
+            J[:, :, j] = np.where((span > 0)[:, None], (f_hi - f_lo) / span[:, None], 0.0)
+    return J
+
+
+def _trial_steps(max_step: float) -> np.ndarray:
+    """Step lengths in cells: max_step, max_step / 2, ... down to the floor of one cell."""
+    steps = [float(max_step)]
+    while steps[-1] / 2 >= 1.0:
+        steps.append(steps[-1] / 2)
+    return np.array(steps)
+
+
+def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
+                backend: str = "fast", metric: str = "cells", max_step: float = 1.0,
+                boundary: str = "project",
+                values_outside: ValuesOutside | None = None) -> np.ndarray:
+    """The descent cell map (12) with the Fliege-Svaiter direction (13)-(14).
+
+    Parameters
+    ----------
+    grid : CellGrid
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+    backend : {"fast", "cvxpy"}
+        Solver of (14), passed to :func:`scmpaper.descent.fliege_svaiter`.
+    metric : {"cells", "physical"}
+        Coordinates in which (14) is solved. ``"cells"`` (default) scales each axis by its
+        cell width, so the direction does not depend on the units of the design variables
+        (``k_p`` in [10, 50] next to ``k_d`` in [1, 2]) and a unit step is one cell;
+        ``"physical"`` solves (14) with the Jacobian in the units of x, as the paper writes it.
+    max_step : float
+        Largest trial step, in cells (>= 1).
+    boundary : {"project", "sink"}
+        ``"project"`` (default): as a projected-gradient method does for box constraints, the
+        components of the direction pointing out of the box are dropped on boundary cells and
+        longer trial points are clipped to the box, so a flow slides along the boundary and
+        Pareto sets on the boundary survive. ``"sink"``: a trial point outside the box maps
+        the cell to the sink (the group's rule).
+    values_outside : callable, optional
+        Gives the centre values of candidate image cells outside ``cells`` (after refinement).
+        Without it such a step maps straight to the sink.
+
+    Returns
+    -------
+    image : ndarray of int64, shape (n,)
+        Flat index of each cell's image in ``grid``, or :data:`~scmpaper.grid.SINK`.
+
+    Notes
+    -----
+    Step rule. Let ``d = v / max_j |v_j|`` be the direction in cell units (``v`` from (14)),
+    so that ``centre + s d`` moves exactly ``s`` cells along the dominant axis and fewer along
+    the others. The trial steps are ``s = max_step, max_step / 2, ...`` down to one cell; the
+    image is the cell holding the first trial point whose cell's centre value Pareto-dominates
+    the cell's own value. This is the group's rule (start at the largest cell width, halve until
+    the trial point improves) made centre-only: the trial point's value is read from the
+    cached centre of the cell holding it, so no evaluation is needed beyond the centres, and the
+    floor is one cell because a shorter step stays in the cell itself, which cannot dominate
+    itself. With ``max_step = 1`` (default) the candidate is always one of the 3^q - 1
+    neighbours, the one in the rounded direction ``d``. When no trial improves, or ``v = 0``
+    (a Pareto-critical cell), the cell maps to itself.
+
+    An improving image outside ``cells`` (found through ``values_outside``) is the sink: the
+    trajectory leaves the set being refined.
+    """
+    from .descent import fliege_svaiter  # the direction solver lives in its own module
+
+    if metric not in ("cells", "physical"):
+        raise ValueError(f"metric must be 'cells' or 'physical'; got {metric!r}")
+    if boundary not in ("project", "sink"):
+        raise ValueError(f"boundary must be 'project' or 'sink'; got {boundary!r}")
+    if not (np.isfinite(max_step) and max_step >= 1):
+        raise ValueError(f"max_step must be a finite number >= 1 (cells); got {max_step!r}")
+    cells, F = _check_set(grid, cells, F)
+    n = cells.size
+    image = np.full(n, SINK, dtype=np.int64)
+    if n == 0:
+        return image
+    finite = np.all(np.isfinite(F), axis=1)
+    idx = np.flatnonzero(finite)
+    J = fd_jacobian(grid, cells, F)[idx]
+    if metric == "cells":
+        V = fliege_svaiter(J * grid.widths, backend=backend)
+    else:
+        V = fliege_svaiter(J, backend=backend) / grid.widths  # direction in cell units
+    image[idx] = cells[idx]  # default: stay
+    multi = grid.multi_index(cells[idx])
+    if boundary == "project":
+        # Projected direction: on a boundary cell drop the components pointing out of the box.
+        out = ((multi == 0) & (V < 0)) | ((multi == grid.divisions - 1) & (V > 0))
+        V = np.where(out, 0.0, V)
+    norm = np.max(np.abs(V), axis=1) if V.size else np.zeros(idx.size)
+    moving = norm > 0
+    todo = idx[moving]
+    # Snap solver noise: a component of exactly +-1/2 (common on symmetric problems) lies on a
+    # cell face, and 1e-12 of noise would otherwise decide between two neighbours.
+    d = np.round(V[moving] / norm[moving, None], 9)
+    u0 = multi[moving] + 0.5
+    for s in _trial_steps(max_step):
+        if todo.size == 0:
+            break
+        m = np.floor(u0 + s * d).astype(np.int64)
+        inside = np.all((m >= 0) & (m < grid.divisions), axis=1)
+        m = np.clip(m, 0, grid.divisions - 1)
+        cand = m @ grid._strides
+        pos = positions(cells, cand, grid.n_cells)
+        Fc = np.full((todo.size, F.shape[1]), np.inf)
+        Fc[pos >= 0] = F[pos[pos >= 0]]
+        out_set = pos < 0
+        if values_outside is not None and np.any(out_set):
+            Fc[out_set] = values_outside(cand[out_set])
+        accept = pareto_dominates(Fc, F[todo])
+        if values_outside is None:
+            accept |= out_set
+        leaves = out_set
+        if boundary == "sink":
+            leaves = leaves | ~inside
+            accept |= ~inside
+        image[todo[accept]] = np.where(leaves, SINK, cand)[accept]
+        keep = ~accept
+        todo, d, u0 = todo[keep], d[keep], u0[keep]
+    return image
+
+
+def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Gradient-free cell map: each cell goes to the neighbour that dominates it most.
+
+    Parameters
+    ----------
+    grid : CellGrid
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+
+    Returns
+    -------
+    image : ndarray of int64, shape (n,)
+        Flat index of each cell's image, or :data:`~scmpaper.grid.SINK` for cells whose value
+        is not finite.
+
+    Notes
+    -----
+    Among the 3^q - 1 neighbours that are in ``cells`` and Pareto-dominate the cell, the image
+    is the one with the largest sum of normalised improvements
+    ``sum_i (F_i(cell) - F_i(neighbour)) / range_i``, with ``range_i`` the spread of objective i
+    over the finite values of the set, so that no objective wins by its units alone. Ties go to
+    the first neighbour in lexicographic offset order. Without a dominating neighbour the cell
+    maps to itself: its fixed points are the cells that are non-dominated in their
+    neighbourhood. Only centre values are used, so it suits objectives that are not smooth.
+    """
+    cells, F = _check_set(grid, cells, F)
+    n = cells.size
+    image = np.full(n, SINK, dtype=np.int64)
+    if n == 0:
+        return image
+    finite = np.all(np.isfinite(F), axis=1)
+    spread = np.ptp(F[finite], axis=0) if finite.any() else np.ones(F.shape[1])
+    scale = np.where(spread > 0, spread, 1.0)
+    image[finite] = cells[finite]
+    best = np.zeros(n)
+    multi = grid.multi_index(cells)
+    for off in grid.neighbourhood_offsets():
+        moved = multi + off
+        ok = np.all((moved >= 0) & (moved < grid.divisions), axis=1)
+        nb = np.where(ok, moved @ grid._strides, SINK)
+        pos = positions(cells, nb, grid.n_cells)
+        has = pos >= 0
+        Fn = np.full_like(F, np.inf)
+        Fn[has] = F[pos[has]]
+        dom = pareto_dominates(Fn, F) & finite
+        with np.errstate(invalid="ignore"):
+            score = np.where(dom, np.sum((F - Fn) / scale, axis=1), 0.0)
+        better = dom & (score > best)
+        image[better] = nb[better]
+        best[better] = score[better]
+    return image

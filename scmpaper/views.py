@@ -1,0 +1,757 @@
+"""Linked views: click a Pareto point, see its step response.
+
+:func:`linked_view` draws the Pareto front (objective space, the paper's
+Figs. 3 and 7) or the Pareto set (design space, Figs. 2 and 6) as a 3-D
+scatter beside a 2-D figure with the step response (output y and reference
+r) and the control signal u of the design last clicked, the way the paper's
+Figs. 4 and 8 show one chosen design.
+
+The same call works in two worlds:
+
+``"widget"``
+    In a live kernel: :class:`plotly.graph_objects.FigureWidget` and
+    ipywidgets; a click runs Python and computes ``problem.response(x)``
+    at full resolution.
+``"html"``
+    In rendered HTML (no kernel): plain plotly.js figures, a compact
+    per-design response store (see :func:`response_store`) and a small
+    script that answers ``plotly_click`` by redrawing the response figure.
+
+``mode="auto"`` picks ``"html"`` when the environment variable
+``SCMPAPER_RENDER=html`` is set (``scmpaper render`` sets it for the kernels
+it starts) or :func:`use_static_renderer` was called, ``"widget"`` in any
+other IPython kernel, and ``"html"`` outside a kernel.
+
+A rotation drag that starts on a point is not a click
+----------------------------------------------------
+plotly.js emits ``plotly_click`` for a 3-D scatter while a mouse button is
+down over a point, i.e. on mouse-down, and again for every point that
+passes under the pointer while the button is held. So a drag that rotates
+the scene and starts on a point fires clicks.
+
+* HTML: the script sees the pointer itself. A click that arrives while the
+  button is down is only *pending*; it is committed on pointer-up if the
+  pointer moved less than 5 px since pointer-down and discarded otherwise.
+  This is exact.
+* Widget: Python sees no mouse-up. It sees the click(s) and, when a drag
+  ends, a ``plotly_relayout`` with the new ``scene.camera`` (a plain click
+  sends none: plotly.js reports the camera only if it changed). So a click
+  is applied at once (instant feedback) and remembered as a gesture; a
+  camera change that differs from the last known camera and arrives within
+  ``gesture_timeout`` seconds of the gesture's last click rolls the
+  selection back to what it was before the gesture. Limit: a drag held
+  longer than ``gesture_timeout`` keeps its click, and a separate rotation
+  begun on empty space within that time after a click undoes the click.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import html
+import json
+import os
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ENV_RENDER = "SCMPAPER_RENDER"
+#: URL-safe base64 alphabet: two characters encode one 12-bit sample (see :func:`encode_signals`).
+_ALPHABET = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_"
+_LEVELS = 4095
+_SPACE_LABELS = {"front": "Pareto front", "set": "Pareto set"}
+_static = False
+
+
+# --------------------------------------------------------------------------- mode switch
+
+def use_static_renderer() -> None:
+    """Make this kernel write static HTML: plotly figures as HTML divs, linked views as HTML.
+
+    Called by ``scmpaper render`` in every kernel it starts (``IPKernelApp.exec_lines``),
+    before the first cell. plotly.js itself is loaded once by the page's ``<head>``, so the
+    divs do not carry it (``include_plotlyjs=False``).
+    """
+    global _static
+    import plotly.io as pio
+    from plotly.io._base_renderers import HtmlRenderer
+
+    pio.renderers["scmpaper_html"] = HtmlRenderer(include_plotlyjs=False, full_html=False)
+    pio.renderers.default = "scmpaper_html"
+    os.environ[ENV_RENDER] = "html"
+    _static = True
+
+
+def _in_kernel() -> bool:
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython is a dependency of ipywidgets
+        return False
+    shell = get_ipython()
+    return shell is not None and hasattr(shell, "kernel")
+
+
+def resolve_mode(mode: str = "auto") -> str:
+    """Return ``"widget"`` or ``"html"`` for `mode` (``"auto"``, ``"widget"`` or ``"html"``)."""
+    if mode not in ("auto", "widget", "html"):
+        raise ValueError(f"mode must be 'auto', 'widget' or 'html'; got {mode!r}")
+    if mode != "auto":
+        return mode
+    if _static or os.environ.get(ENV_RENDER, "").lower() == "html":
+        return "html"
+    return "widget" if _in_kernel() else "html"
+
+
+# --------------------------------------------------------------------------- computation
+
+def display_grid(t: np.ndarray, n_samples: int, warp: float = 4.0) -> np.ndarray:
+    """Time grid for drawing a response sampled at `t`, at most `n_samples` points.
+
+    A response sampled on no more than `n_samples` points keeps its own grid (a
+    digital loop, Sect. 4.1). Otherwise the grid is ``t0 + (T - t0) expm1(warp s) /
+    expm1(warp)`` for s uniform in [0, 1]: dense where a step response moves fast
+    (the first rise, near t = 0) and sparse in its slow tail.
+    """
+    t = np.asarray(t, dtype=float)
+    if t.size <= n_samples:
+        return t.copy()
+    s = np.linspace(0.0, 1.0, n_samples)
+    return t[0] + (t[-1] - t[0]) * np.expm1(warp * s) / np.expm1(warp)
+
+
+def sample_responses(problem: Any, X: np.ndarray, n_samples: int = 300) -> dict[str, np.ndarray]:
+    """Step responses of a batch of designs, resampled for display.
+
+    Parameters
+    ----------
+    problem : Problem
+        Anything with ``response(x) -> (t, y, u)``.
+    X : ndarray, shape (m, q)
+        Designs.
+    n_samples : int
+        Points of the shared display grid (:func:`display_grid`).
+
+    Returns
+    -------
+    dict
+        ``t`` (n,) display grid; ``y``, ``u`` (m, n) output and control linearly
+        interpolated from each design's own response; ``peak`` (m, 2) the time
+        and value of each response's largest sample, so that the drawn peak is
+        the response's own (t_p and M_p of Sect. 3) and not a grid point near it.
+
+    Notes
+    -----
+    A problem with a batched ``responses(X) -> (t, Y, U)`` is asked for chunks of
+    designs at once; otherwise this loops over ``response(x)``, one design at a time.
+    """
+    X = np.asarray(X, dtype=float)
+    m = X.shape[0]
+    if m == 0:
+        empty = np.empty((0, 0))
+        return {"t": np.empty(0), "y": empty, "u": empty, "peak": np.empty((0, 2))}
+    batched = getattr(problem, "responses", None)
+    chunks = ([batched(X[i:i + _CHUNK]) for i in range(0, m, _CHUNK)] if batched else
+              [_stack([problem.response(x) for x in X])])
+    t = display_grid(chunks[0].t, n_samples)
+    Y = np.concatenate([_interp_rows(t, c.t, c.y) for c in chunks])
+    U = np.concatenate([_interp_rows(t, c.t, c.u) for c in chunks])
+    peak = np.concatenate([_peaks(c.t, c.y) for c in chunks])
+    return {"t": t, "y": Y, "u": U, "peak": peak}
+
+
+_CHUNK = 1000
+
+
+def _stack(responses: list) -> Any:
+    """One (t, Y, U) triple from single responses sharing their time grid."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(t=np.asarray(responses[0].t),
+                           y=np.array([r.y for r in responses]),
+                           u=np.array([r.u for r in responses]))
+
+
+def _interp_rows(t: np.ndarray, tr: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Linear interpolation of every row of V (sampled at tr) at the times t."""
+    j = np.clip(np.searchsorted(tr, t, side="right") - 1, 0, tr.size - 2)
+    w = (t - tr[j]) / (tr[j + 1] - tr[j])
+    return V[:, j] * (1 - w) + V[:, j + 1] * w
+
+
+def _peaks(t: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Time and value of each row's largest sample, (m, 2)."""
+    j = np.argmax(Y, axis=1)
+    return np.column_stack([t[j], Y[np.arange(len(Y)), j]])
+
+
+def encode_signals(V: np.ndarray) -> tuple[list[str], np.ndarray]:
+    """Encode rows of `V` (m, n) as strings of 2 characters per sample, 12 bits each.
+
+    Each row is scaled to its own range ``[lo, hi]`` and rounded to 4095 levels
+    (an error of at most ``(hi - lo) / 8190``, far below a pixel). A plain JSON
+    string per design keeps the page small and free of plotly's typed-array
+    encoding (numpy arrays travel as base64 typed arrays in plotly >= 6).
+
+    Returns
+    -------
+    codes : list of str
+        One string of length 2 n per row.
+    limits : ndarray, shape (m, 2)
+        ``[lo, hi]`` of each row.
+    """
+    V = np.asarray(V, dtype=float)
+    lo = V.min(axis=1) if V.size else np.empty(0)
+    hi = V.max(axis=1) if V.size else np.empty(0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    q = np.rint((V - lo[:, None]) / span[:, None] * _LEVELS).astype(np.int64)
+    alpha = np.frombuffer(_ALPHABET, dtype=np.uint8)
+    chars = np.stack([alpha[q >> 6], alpha[q & 63]], axis=-1).reshape(V.shape[0], -1)
+    codes = [row.tobytes().decode("ascii") for row in chars]
+    return codes, np.column_stack([lo, hi])
+
+
+def decode_signals(codes: list[str], limits: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`encode_signals` (what the page's script does), shape (m, n)."""
+    lut = np.zeros(256, dtype=np.int64)
+    lut[np.frombuffer(_ALPHABET, dtype=np.uint8)] = np.arange(64)
+    if not codes:
+        return np.empty((0, 0))
+    raw = lut[np.frombuffer("".join(codes).encode("ascii"), dtype=np.uint8)]
+    q = (raw[0::2] * 64 + raw[1::2]).reshape(len(codes), -1)
+    limits = np.asarray(limits, dtype=float)
+    span = np.where(limits[:, 1] > limits[:, 0], limits[:, 1] - limits[:, 0], 1.0)
+    return limits[:, :1] + q / _LEVELS * span[:, None]
+
+
+def response_store(samples: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The JSON-ready per-design response store of the HTML view (see :func:`sample_responses`)."""
+    y, ylim = encode_signals(samples["y"])
+    u, ulim = encode_signals(samples["u"])
+    return {"t": _round(samples["t"]), "y": y, "ylim": _round(ylim), "u": u,
+            "ulim": _round(ulim), "peak": _round(samples["peak"])}
+
+
+def _round(a: np.ndarray, digits: int = 6) -> list:
+    """Nested lists of `a` rounded to `digits` significant digits (compact JSON)."""
+    a = np.asarray(a, dtype=float)
+    return np.vectorize(lambda v: float(f"{v:.{digits}g}"), otypes=[float])(a).tolist() \
+        if a.size else a.tolist()
+
+
+def samples_for_budget(m: int, budget_bytes: int, n_max: int = 300, n_min: int = 16) -> int:
+    """Display samples per signal so that m designs' y and u fit in `budget_bytes`.
+
+    Each sample of each signal costs 2 characters (:func:`encode_signals`).
+    """
+    if m <= 0:
+        return n_max
+    return int(np.clip(budget_bytes // (4 * m), n_min, n_max))
+
+
+# --------------------------------------------------------------------------- figures
+
+def _fmt(names: tuple[str, ...], values: np.ndarray) -> str:
+    return ", ".join(f"{n}={v:.4g}" for n, v in zip(names, values, strict=True))
+
+
+def response_title(problem: Any, x: np.ndarray, f: np.ndarray) -> str:
+    """Title of the response figure: the design's parameters and its objectives."""
+    return (f"{_fmt(tuple(problem.variable_names), x)}<br>"
+            f"{_fmt(tuple(problem.objective_names), f)}")
+
+
+def _scatter_figure(widget: bool, space_data: np.ndarray, labels: tuple[str, ...],
+                    hover: np.ndarray, hover_names: tuple[str, ...], color: np.ndarray,
+                    color_name: str, title: str | None, space: str):
+    import plotly.graph_objects as go
+
+    template = "<br>".join(f"{n}=%{{customdata[{j}]:.5g}}" for j, n in enumerate(hover_names))
+    cloud = go.Scatter3d(
+        x=space_data[:, 0].astype(np.float32), y=space_data[:, 1].astype(np.float32),
+        z=space_data[:, 2].astype(np.float32), mode="markers", name=_SPACE_LABELS[space],
+        customdata=hover.astype(np.float32), hovertemplate=template + "<extra></extra>",
+        marker=dict(size=2.5, color=color.astype(np.float32), colorscale="Viridis",
+                    colorbar=dict(title=dict(text=color_name), len=0.7)))
+    chosen = go.Scatter3d(x=[], y=[], z=[], mode="markers", name="chosen", hoverinfo="skip",
+                          marker=dict(size=7, color="red", symbol="diamond",
+                                      line=dict(color="black", width=1)))
+    layout = go.Layout(
+        title=dict(text=title or _SPACE_LABELS[space], x=0.98, xanchor="right"),
+        width=500, height=480, margin=dict(l=0, r=0, t=50, b=0), showlegend=False,
+        uirevision="keep",  # keep the camera when the data change
+        scene=dict(xaxis_title=labels[0], yaxis_title=labels[1], zaxis_title=labels[2]))
+    cls = go.FigureWidget if widget else go.Figure
+    return cls(data=[cloud, chosen], layout=layout)
+
+
+def _response_figure(widget: bool, title: str):
+    import plotly.graph_objects as go
+    from plotly.subplots import make_subplots
+
+    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=[0.62, 0.38],
+                        vertical_spacing=0.06, figure=go.FigureWidget() if widget else None)
+    fig.add_trace(go.Scatter(x=[], y=[], name="y", mode="lines", line=dict(color="#1f77b4")),
+                  row=1, col=1)
+    fig.add_trace(go.Scatter(x=[], y=[], name="r", mode="lines",
+                             line=dict(color="gray", dash="dash")), row=1, col=1)
+    fig.add_trace(go.Scatter(x=[], y=[], name="u", mode="lines", line=dict(color="#d62728")),
+                  row=2, col=1)
+    fig.update_layout(title=dict(text=title, font=dict(size=13)), width=460, height=480,
+                      margin=dict(l=60, r=10, t=70, b=40), legend=dict(orientation="h", y=1.02,
+                                                                       x=1, xanchor="right"))
+    fig.update_yaxes(title_text="output y, reference r", row=1, col=1)
+    fig.update_yaxes(title_text="control u", row=2, col=1)
+    fig.update_xaxes(title_text="t [s]", row=2, col=1)
+    return fig
+
+
+# --------------------------------------------------------------------------- the view
+
+class LinkedView:
+    """A Pareto front / set scatter linked to the step response of the clicked design.
+
+    Build it with :func:`linked_view`. Attributes: ``scatter`` (3-D figure),
+    ``response`` (2-D figure), ``selected`` (index of the shown design or None),
+    ``space`` (``"front"`` or ``"set"``), ``mode``. In widget mode ``widget`` is the
+    ipywidgets box to display; in HTML mode :meth:`to_html` gives the page fragment.
+    """
+
+    def __init__(self, problem: Any, pareto_set: np.ndarray, pareto_front: np.ndarray, *,
+                 color: str | None = None, title: str | None = None, mode: str = "auto",
+                 space: str = "front", selected: int | None = None,
+                 max_bytes: int = 4_500_000, n_samples: int | None = None,
+                 gesture_timeout: float = 2.0,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.mode = resolve_mode(mode)
+        X = np.asarray(pareto_set, dtype=float)
+        F = np.asarray(pareto_front, dtype=float)
+        var, obj = tuple(problem.variable_names), tuple(problem.objective_names)
+        if X.ndim != 2 or X.shape[1] != len(var):
+            raise ValueError(f"pareto_set must have shape (m, {len(var)}); got {X.shape}")
+        if F.ndim != 2 or F.shape != (X.shape[0], len(obj)):
+            raise ValueError(f"pareto_front must have shape ({X.shape[0]}, {len(obj)}) to "
+                             f"match pareto_set; got {F.shape}")
+        if len(var) < 3 or len(obj) < 3:
+            raise ValueError("a 3-D linked view needs at least 3 variables and 3 objectives; "
+                             f"got {len(var)} and {len(obj)}")
+        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(F))):
+            raise ValueError("pareto_set and pareto_front must be finite (drop unstable designs)")
+        color = color or obj[-1]
+        if color not in var + obj:
+            raise ValueError(f"color must be one of {var + obj}; got {color!r}")
+        if space not in _SPACE_LABELS:
+            raise ValueError(f"space must be 'front' or 'set'; got {space!r}")
+        if selected is not None and not 0 <= selected < X.shape[0]:
+            raise ValueError(f"selected must be in [0, {X.shape[0]}); got {selected}")
+        self.problem, self.X, self.F, self.color, self.space = problem, X, F, color, space
+        self.names = var + obj
+        self.selected: int | None = None
+        self.gesture_timeout, self._clock = float(gesture_timeout), clock
+        self._gesture: dict[str, Any] | None = None
+        self._camera: dict | None = None
+        self._max_bytes = int(max_bytes)
+        self._n_samples = n_samples
+        self._samples: dict[str, np.ndarray] | None = None
+        col = (var + obj).index(color)
+        self._color = np.hstack([X, F])[:, col]
+        widget = self.mode == "widget"
+        self.scatter = _scatter_figure(widget, self._space_data(space), self._labels(space),
+                                       np.hstack([X, F]), self.names, self._color, color,
+                                       title, space)
+        self._title = title
+        self.response = _response_figure(widget, "Click a point to see its step response")
+        if widget:
+            self._wire_widget()
+        if selected is not None:
+            self.select(selected)
+
+    # -- shared pieces ---------------------------------------------------------------
+    def _space_data(self, space: str) -> np.ndarray:
+        return (self.F if space == "front" else self.X)[:, :3]
+
+    def _labels(self, space: str) -> tuple[str, ...]:
+        names = self.problem.objective_names if space == "front" else self.problem.variable_names
+        return tuple(names)[:3]
+
+    def design_response(self, i: int):
+        """(t, y, u) drawn for design i: the full response live, the stored one in HTML."""
+        if self.mode == "widget":
+            r = self.problem.response(self.X[i])
+            return np.asarray(r.t), np.asarray(r.y), np.asarray(r.u), np.asarray(r.t)
+        s = self.samples
+        t, y = _insert_peak(s["t"], s["y"][i], s["peak"][i])
+        return t, y, s["u"][i], s["t"]
+
+    @property
+    def samples(self) -> dict[str, np.ndarray]:
+        """Resampled responses of every design (HTML mode), computed once on first use."""
+        if self._samples is None:
+            m = self.X.shape[0]
+            n = self._n_samples or samples_for_budget(m, self._max_bytes - self._fixed_bytes())
+            self._samples = sample_responses(self.problem, self.X, n)
+            # what the page decodes, so Python's figure and the page's agree to the bit
+            for key in ("y", "u"):
+                codes, lim = encode_signals(self._samples[key])
+                self._samples[key] = decode_signals(codes, np.asarray(_round(lim)))
+        return self._samples
+
+    def _fixed_bytes(self) -> int:
+        """Size of the HTML fragment apart from the encoded response samples (an estimate)."""
+        import plotly.io as pio
+
+        designs = json.dumps([_round(self.X, 5), _round(self.F, 5)], separators=(",", ":"))
+        per_design = 110  # limits and peak (3 pairs of 6-digit numbers) and the quotes
+        return (len(pio.to_json(self.scatter, validate=False)) + len(designs)
+                + per_design * self.X.shape[0] + len(_JS) + 10_000)
+
+    def select(self, i: int) -> None:
+        """Show design i: the same code path as a click on its point."""
+        self._click(int(i))
+
+    def show_space(self, space: str) -> None:
+        """Show the Pareto front (``"front"``, objective space) or set (``"set"``)."""
+        if space not in _SPACE_LABELS:
+            raise ValueError(f"space must be 'front' or 'set'; got {space!r}")
+        self.space = space
+        data, labels = self._space_data(space), self._labels(space)
+        with self._batch(self.scatter):
+            self.scatter.data[0].update(x=data[:, 0].astype(np.float32),
+                                        y=data[:, 1].astype(np.float32),
+                                        z=data[:, 2].astype(np.float32),
+                                        name=_SPACE_LABELS[space])
+            self.scatter.layout.scene.update(xaxis_title=labels[0], yaxis_title=labels[1],
+                                             zaxis_title=labels[2])
+            self.scatter.layout.title.text = self._title or _SPACE_LABELS[space]
+            self._highlight()
+
+    @staticmethod
+    def _batch(fig):
+        import contextlib
+        return fig.batch_update() if hasattr(fig, "batch_update") else contextlib.nullcontext()
+
+    def _highlight(self) -> None:
+        trace = self.scatter.data[1]
+        if self.selected is None:
+            trace.update(x=[], y=[], z=[])
+            return
+        p = self._space_data(self.space)[self.selected]
+        trace.update(x=[float(p[0])], y=[float(p[1])], z=[float(p[2])])
+
+    def _apply(self, i: int | None) -> None:
+        self.selected = i
+        with self._batch(self.scatter):
+            self._highlight()
+        with self._batch(self.response):
+            if i is None:
+                for tr in self.response.data:
+                    tr.update(x=[], y=[])
+                self.response.layout.title.text = "Click a point to see its step response"
+                return
+            ty, y, u, tu = self.design_response(i)
+            self.response.data[0].update(x=ty, y=y)
+            self.response.data[1].update(x=[float(ty[0]), float(ty[-1])], y=[1.0, 1.0])
+            self.response.data[2].update(x=tu, y=u)
+            self.response.layout.title.text = response_title(self.problem, self.X[i], self.F[i])
+
+    # -- widget mode: click, camera and the rotation gesture -------------------------
+    def _wire_widget(self) -> None:
+        import ipywidgets as w
+
+        self.scatter.data[0].on_click(self._on_click)
+        self.scatter.layout.scene.on_change(self._on_camera, "camera")
+        self._toggle = w.ToggleButtons(options=[("Pareto front", "front"), ("Pareto set", "set")],
+                                       value=self.space)
+        self._toggle.observe(lambda ch: self.show_space(ch["new"]), names="value")
+        self.widget = w.VBox([self._toggle, w.HBox([self.scatter, self.response])])
+
+    def _on_click(self, trace, points, state) -> None:
+        """FigureWidget click callback; `state` is None for 3-D traces."""
+        if points.point_inds:
+            self._click(int(points.point_inds[0]))
+
+    def _click(self, i: int) -> None:
+        if not 0 <= i < self.X.shape[0]:
+            raise ValueError(f"point index must be in [0, {self.X.shape[0]}); got {i}")
+        if i == self.selected:
+            # plotly.js re-emits a click when the scene redraws with the button held (our
+            # own highlight update does that): the shown design changes nothing
+            return
+        now = self._clock()
+        g = self._gesture
+        if g is None or now - g["last"] > self.gesture_timeout:
+            # a new gesture: remember what to roll back to if it turns out to be a drag
+            self._gesture = g = {"before": self.selected}
+        g["last"] = now
+        self._apply(i)
+
+    def _on_camera(self, scene, camera) -> None:
+        cam = camera.to_plotly_json() if hasattr(camera, "to_plotly_json") else dict(camera)
+        changed = not _same_camera(cam, self._camera)
+        self._camera = cam
+        g, self._gesture = self._gesture, None
+        if changed and g is not None and self._clock() - g["last"] <= self.gesture_timeout:
+            self._apply(g["before"])  # the click began a rotation drag: undo it
+
+    # -- HTML mode ------------------------------------------------------------------
+    def store(self) -> dict[str, Any]:
+        """Everything the page's script needs, as plain JSON (no typed arrays)."""
+        s = response_store(self.samples) if self.X.shape[0] else response_store(
+            {"t": np.empty(0), "y": np.empty((0, 0)), "u": np.empty((0, 0)),
+             "peak": np.empty((0, 2))})
+        s.update(
+            X=_round(self.X, 5), F=_round(self.F, 5),
+            variable_names=list(self.problem.variable_names),
+            objective_names=list(self.problem.objective_names),
+            labels={k: list(self._labels(k)) for k in _SPACE_LABELS},
+            space_titles={k: self._title or v for k, v in _SPACE_LABELS.items()},
+            space=self.space, selected=self.selected)
+        return s
+
+    def element_id(self) -> str:
+        """Deterministic id of the HTML fragment (stable across runs, for nbval)."""
+        h = hashlib.sha1(self.X.tobytes() + self.F.tobytes() + self.color.encode())
+        return "scmlv-" + h.hexdigest()[:10]
+
+    def to_html(self, include_plotlyjs: bool | str = False) -> str:
+        """HTML fragment: both figures, the response store and the linking script.
+
+        Parameters
+        ----------
+        include_plotlyjs : bool or str
+            False: the page loads plotly.js itself (``scmpaper render`` pages do, in
+            ``<head>``); True: inline it (about 4.7 MB); a str: the path or URL of a
+            ``plotly.min.js`` to load with a script tag (use a local relative path).
+        """
+        import plotly.io as pio
+
+        if self.mode == "widget":
+            raise ValueError("to_html needs mode='html'; this view was built as a widget")
+        uid = self.element_id()
+        scatter = json.loads(pio.to_json(self.scatter, validate=False))
+        response = json.loads(pio.to_json(self.response, validate=False))
+        parts = []
+        if include_plotlyjs is True:
+            from plotly.offline import get_plotlyjs
+            parts.append(f"<script>{get_plotlyjs()}</script>")
+        elif isinstance(include_plotlyjs, str):
+            parts.append(f'<script src="{html.escape(include_plotlyjs)}"></script>')
+        parts.append(
+            f'<div id="{uid}" class="scmpaper-linked-view" style="display:flex;flex-wrap:wrap;'
+            f'align-items:flex-start">'
+            f'<div id="{uid}-scatter" style="width:500px;height:480px"></div>'
+            f'<div id="{uid}-response" style="width:460px;height:480px"></div></div>')
+        payload = {"store": self.store(), "scatter": scatter, "response": response}
+        parts.append(f'<script type="application/json" id="{uid}-data">'
+                     f"{_json_for_script(payload)}</script>")
+        parts.append(f"<script>{_JS.replace('__UID__', uid)}</script>")
+        return "\n".join(parts)
+
+    def write_html(self, path: str | os.PathLike, plotlyjs: str = "plotly.min.js") -> Path:
+        """Write a standalone page; plotly.js is copied next to it as `plotlyjs` (no CDN)."""
+        path = Path(path)
+        page = ("<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>"
+                f"{html.escape(self._title or 'Linked view')}</title></head><body>\n"
+                f"{self.to_html(include_plotlyjs=plotlyjs)}\n</body></html>\n")
+        js = path.parent / plotlyjs
+        if not js.exists():
+            copy_plotlyjs(js)
+        _atomic_write(path, page.encode())
+        return path
+
+    # -- display ----------------------------------------------------------------------
+    def _repr_mimebundle_(self, include=None, exclude=None) -> dict:
+        if self.mode == "widget":
+            return self.widget._repr_mimebundle_(include=include, exclude=exclude)
+        return {"text/html": self.to_html(include_plotlyjs=not _static),
+                "text/plain": f"<LinkedView of {self.X.shape[0]} designs>"}
+
+
+def linked_view(problem: Any, pareto_set: np.ndarray, pareto_front: np.ndarray, *,
+                color: str | None = None, title: str | None = None, mode: str = "auto",
+                **kwargs: Any) -> LinkedView:
+    """Pareto front / set scatter linked to the step response of the clicked design.
+
+    Parameters
+    ----------
+    problem : Problem
+        Gives ``variable_names``, ``objective_names`` and ``response(x)``.
+    pareto_set : ndarray, shape (m, q)
+        Designs (the paper's Pareto set, e.g. Fig. 6).
+    pareto_front : ndarray, shape (m, k)
+        Their objectives ``[t_p, M_p, e_IAE]`` (15)-(16), e.g. Fig. 7.
+    color : str, optional
+        An objective or variable name to colour the points by (default: last objective).
+    title : str, optional
+        Title of the 3-D figure.
+    mode : {"auto", "widget", "html"}
+        See the module docstring.
+    **kwargs
+        ``space`` ("front" or "set", the view shown first), ``selected`` (index shown
+        first), ``max_bytes`` (size budget of the HTML fragment without plotly.js,
+        default 4.5 MB), ``n_samples`` (display samples per response, default from
+        the budget, at most 300), ``gesture_timeout`` (s, widget mode).
+
+    Returns
+    -------
+    LinkedView
+        Displays itself in a notebook.
+    """
+    return LinkedView(problem, pareto_set, pareto_front, color=color, title=title, mode=mode,
+                      **kwargs)
+
+
+# --------------------------------------------------------------------------- helpers
+
+def _insert_peak(t: np.ndarray, y: np.ndarray, peak: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Insert the response's own peak sample into a display series (as the page does)."""
+    j = int(np.searchsorted(t, peak[0], side="left"))
+    return np.insert(t, j, peak[0]), np.insert(y, j, peak[1])
+
+
+def _same_camera(a: dict | None, b: dict | None, tol: float = 1e-6) -> bool:
+    if a is None or b is None:
+        return a is b
+    fa, fb = _flatten(a), _flatten(b)
+    if fa.keys() != fb.keys():
+        return False
+    return all(abs(fa[k] - fb[k]) <= tol if isinstance(fa[k], float) and isinstance(fb[k], float)
+               else fa[k] == fb[k] for k in fa)
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        elif v is not None:
+            out[prefix + k] = float(v) if isinstance(v, int | float) else v
+    return out
+
+
+def _json_for_script(obj: Any) -> str:
+    """JSON safe inside a <script> element."""
+    return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def copy_plotlyjs(dest: str | os.PathLike) -> Path:
+    """Copy the plotly.min.js shipped with the plotly package to `dest` (atomically)."""
+    import plotly
+
+    src = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dest.with_name(f".{dest.name}.tmp{os.getpid()}")
+    shutil.copyfile(src, tmp)
+    os.replace(tmp, dest)
+    return dest
+
+
+# The page script. It mirrors LinkedView._apply / show_space / _insert_peak and decodes the
+# store as decode_signals does. A click while the button is down only becomes pending and
+# is committed on pointer-up if the pointer did not move (a rotation drag is not a click).
+_JS = r"""
+(function () {
+  var uid = "__UID__", root = document.getElementById(uid);
+  var P = window.Plotly;
+  if (!P) { root.textContent = "plotly.js is not loaded: no linked view."; return; }
+  var payload = JSON.parse(document.getElementById(uid + "-data").textContent);
+  var S = payload.store;
+  var sc = document.getElementById(uid + "-scatter");
+  var rs = document.getElementById(uid + "-response");
+  var A = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_", D = {};
+  for (var a = 0; a < 64; a++) D[A.charCodeAt(a)] = a;
+  function decode(s, lim) {
+    var n = s.length / 2, out = new Array(n), span = lim[1] > lim[0] ? lim[1] - lim[0] : 1;
+    for (var k = 0; k < n; k++)
+      out[k] = lim[0] + (D[s.charCodeAt(2 * k)] * 64 + D[s.charCodeAt(2 * k + 1)]) / 4095 * span;
+    return out;
+  }
+  function fmt(names, v) {
+    return names.map(function (n, j) { return n + "=" + Number(v[j].toPrecision(4)); }).join(", ");
+  }
+  function col(M, j) { return M.map(function (r) { return r[j]; }); }
+  var state = {selected: null, space: S.space};
+  function point(i) {
+    var M = state.space === "front" ? S.F : S.X;
+    return [[M[i][0]], [M[i][1]], [M[i][2]]];
+  }
+  function commit(i) {
+    state.selected = i;
+    var t = S.t.slice(), y = decode(S.y[i], S.ylim[i]), u = decode(S.u[i], S.ulim[i]);
+    var pk = S.peak[i], j = 0;
+    while (j < t.length && t[j] < pk[0]) j++;
+    var ty = t.slice(); ty.splice(j, 0, pk[0]); y.splice(j, 0, pk[1]);
+    P.update(rs, {x: [ty, [ty[0], ty[ty.length - 1]], t], y: [y, [1, 1], u]},
+             {"title.text": fmt(S.variable_names, S.X[i]) + "<br>" +
+                            fmt(S.objective_names, S.F[i])},
+             [0, 1, 2]);
+    var p = point(i);
+    P.restyle(sc, {x: [p[0]], y: [p[1]], z: [p[2]]}, [1]);
+    root.dataset.selected = String(i);
+    root.dispatchEvent(new CustomEvent("scmpaper:select", {detail: i}));
+  }
+  function setSpace(space) {
+    state.space = space;
+    var M = space === "front" ? S.F : S.X, L = S.labels[space];
+    P.update(sc, {x: [col(M, 0)], y: [col(M, 1)], z: [col(M, 2)]},
+             {"scene.xaxis.title.text": L[0], "scene.yaxis.title.text": L[1],
+              "scene.zaxis.title.text": L[2], "title.text": S.space_titles[space]}, [0]);
+    if (state.selected !== null) {
+      var p = point(state.selected);
+      P.restyle(sc, {x: [p[0]], y: [p[1]], z: [p[2]]}, [1]);
+    }
+    root.dataset.space = space;
+  }
+  var spaces = ["front", "set"];
+  payload.scatter.layout.updatemenus = [{type: "buttons", direction: "right", x: 0, y: 1.0,
+    xanchor: "left", yanchor: "bottom", active: spaces.indexOf(S.space), showactive: true,
+    buttons: spaces.map(function (s) {
+      return {label: s === "front" ? "Pareto front" : "Pareto set", method: "skip", args: [s]};
+    })}];
+  var down = null, pending = null, lastDrag = -1e9;
+  // commit after plotly's own mouse-up handling, not inside it (its redraw would re-emit)
+  function later(i) { setTimeout(function () { if (i !== state.selected) commit(i); }, 0); }
+  Promise.all([
+    P.newPlot(sc, payload.scatter.data, payload.scatter.layout, {responsive: false}),
+    P.newPlot(rs, payload.response.data, payload.response.layout, {responsive: false})
+  ]).then(function () {
+    sc.addEventListener("pointerdown", function (e) {
+      down = {x: e.clientX, y: e.clientY}; pending = null;
+    }, true);
+    window.addEventListener("pointerup", function (e) {
+      if (!down) return;
+      var moved = Math.hypot(e.clientX - down.x, e.clientY - down.y) > 5;
+      down = null;
+      if (moved) { pending = null; lastDrag = Date.now(); }
+      else if (pending !== null) { var i = pending; pending = null; later(i); }
+    }, true);
+    sc.on("plotly_click", function (ev) {
+      var pts = (ev && ev.points || []).filter(function (q) { return q.curveNumber === 0; });
+      if (!pts.length) return;
+      var i = pts[0].pointNumber;
+      // plotly re-emits the click when a redraw happens with the button still down: a
+      // click on the shown design changes nothing (this also ends that feedback loop)
+      if (i === state.selected) return;
+      if (down) pending = i;                       // decide on pointer-up
+      else if (Date.now() - lastDrag > 150) later(i);  // click reported after a quick release
+    });
+    sc.on("plotly_buttonclicked", function (ev) { setSpace(ev.button.args[0]); });
+    root.scmpaper = {select: commit, setSpace: setSpace, state: state, store: S};
+    root.dataset.ready = "1";
+    if (S.selected !== null) commit(S.selected);
+  });
+})();
+"""
+
+__all__ = ["ENV_RENDER", "LinkedView", "copy_plotlyjs", "decode_signals", "display_grid",
+           "encode_signals", "linked_view", "resolve_mode", "response_store",
+           "response_title", "sample_responses", "samples_for_budget", "use_static_renderer"]

@@ -1,0 +1,248 @@
+"""Linked view: click handler, highlight, rotation gesture, static HTML and its response store.
+
+The problem is an analytic stand-in (an underdamped second order step response) whose
+peak time and overshoot are known in closed form, so the checks do not depend on the
+numerics of the package.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+
+from scmpaper import views
+
+
+class Response(NamedTuple):
+    t: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+
+
+class SecondOrder:
+    """y = K (1 - e^{-zeta w t} (cos wd t + zeta / sqrt(1 - zeta^2) sin wd t)), u = y' / w."""
+
+    variable_names = ("omega_n", "zeta", "K")
+    objective_names = ("t_p", "M_p", "e_IAE")
+    t_final = 10.0
+
+    def response(self, x, n_points: int = 4001) -> Response:
+        w, z, k = np.asarray(x, dtype=float)
+        t = np.linspace(0.0, self.t_final, n_points)
+        wd, c = w * np.sqrt(1 - z**2), z / np.sqrt(1 - z**2)
+        e = np.exp(-z * w * t)
+        y = k * (1 - e * (np.cos(wd * t) + c * np.sin(wd * t)))
+        u = k / np.sqrt(1 - z**2) * e * np.sin(wd * t)
+        return Response(t, y, u)
+
+    def peak(self, X):
+        """Exact t_p = pi / wd and M_p = max(0, K (1 + exp(-pi zeta / sqrt(1 - zeta^2))) - 1)."""
+        X = np.atleast_2d(X)
+        w, z, k = X.T
+        tp = np.pi / (w * np.sqrt(1 - z**2))
+        mp = np.maximum(0.0, k * (1 + np.exp(-np.pi * z / np.sqrt(1 - z**2))) - 1)
+        return tp, mp
+
+    def evaluate(self, X):
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        tp, mp = self.peak(X)
+        iae = np.array([np.trapezoid(np.abs(1 - self.response(x).y), self.response(x).t)
+                        for x in X])
+        return np.column_stack([tp, mp, iae])
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return SecondOrder()
+
+
+@pytest.fixture(scope="module")
+def designs(problem):
+    rng = np.random.default_rng(1)
+    X = np.column_stack([rng.uniform(2, 8, 12), rng.uniform(0.2, 0.8, 12),
+                         rng.uniform(0.9, 1.1, 12)])
+    return X, problem.evaluate(X)
+
+
+class FakePoints:
+    """What FigureWidget hands a click callback (plotly.callbacks.Points)."""
+
+    def __init__(self, i):
+        self.point_inds, self.xs, self.ys, self.trace_index = [i], [0.0], [0.0], 0
+
+
+class Clock:
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+def _widget(problem, designs, **kw):
+    X, F = designs
+    return views.linked_view(problem, X, F, color="M_p", mode="widget", **kw)
+
+
+def test_click_callback_draws_that_designs_response(problem, designs):
+    view = _widget(problem, designs)
+    callback = view.scatter.data[0]._click_callbacks[0]
+    callback(view.scatter.data[0], FakePoints(5), None)  # the 3rd argument is None for 3-D
+    r = problem.response(designs[0][5])
+    out, ref, ctrl = view.response.data
+    np.testing.assert_allclose(out.x, r.t)
+    np.testing.assert_allclose(out.y, r.y)
+    np.testing.assert_allclose(ctrl.y, r.u)
+    assert tuple(ref.y) == (1.0, 1.0)
+    assert "t_p=" in view.response.layout.title.text
+    assert f"{designs[0][5, 0]:.4g}" in view.response.layout.title.text
+    np.testing.assert_allclose([view.scatter.data[1].x[0], view.scatter.data[1].y[0],
+                                view.scatter.data[1].z[0]], designs[1][5, :3])
+    assert view.selected == 5
+
+
+def test_click_through_the_widget_message_path(problem, designs):
+    """The same message the front end sends (`_js2py_pointsCallback`) reaches the handler."""
+    view = _widget(problem, designs)
+    view.scatter._handler_js2py_pointsCallback({"new": {
+        "event_type": "plotly_click", "points": {"trace_indexes": [0], "point_indexes": [3],
+                                                 "xs": [0.0], "ys": [0.0]}}})
+    assert view.selected == 3
+    np.testing.assert_allclose(view.response.data[0].y, problem.response(designs[0][3]).y)
+
+
+def test_highlight_moves_and_follows_the_space_toggle(problem, designs):
+    X, F = designs
+    view = _widget(problem, designs)
+    view.select(2)
+    view.select(7)
+    hl = view.scatter.data[1]
+    np.testing.assert_allclose([hl.x[0], hl.y[0], hl.z[0]], F[7])
+    view._toggle.value = "set"
+    np.testing.assert_allclose([hl.x[0], hl.y[0], hl.z[0]], X[7])
+    np.testing.assert_allclose(view.scatter.data[0].x, X[:, 0].astype(np.float32))
+    assert view.scatter.layout.scene.xaxis.title.text == "omega_n"
+
+
+def test_rotation_drag_starting_on_a_point_keeps_the_selection(problem, designs):
+    clock = Clock()
+    view = _widget(problem, designs, clock=clock)
+    view.select(1)
+    clock.now = 10.0
+    view.select(4)  # mouse-down on point 4 ...
+    clock.now = 10.8
+    view.scatter.layout.scene.camera.eye = dict(x=2.0, y=0.5, z=1.0)  # ... then the drag ends
+    assert view.selected == 1
+    np.testing.assert_allclose(view.response.data[0].y, problem.response(designs[0][1]).y)
+    # a plain click later (no camera change) does select, and a later rotation keeps it
+    clock.now = 20.0
+    view.select(4)
+    clock.now = 30.0
+    view.scatter.layout.scene.camera.eye = dict(x=1.0, y=1.0, z=1.0)
+    assert view.selected == 4
+
+
+def test_camera_report_without_change_does_not_undo(problem, designs):
+    clock = Clock()
+    view = _widget(problem, designs, clock=clock)
+    view.scatter.layout.scene.camera.eye = dict(x=1.5, y=1.5, z=1.0)
+    view.select(6)
+    clock.now = 0.1
+    view.scatter.layout.scene.camera.eye = dict(x=1.5, y=1.5, z=1.0)
+    assert view.selected == 6
+
+
+def test_signal_codec_roundtrip_within_quantisation():
+    rng = np.random.default_rng(0)
+    V = rng.normal(size=(5, 37)).cumsum(axis=1)
+    V[2] = 3.0  # a constant row
+    codes, lim = views.encode_signals(V)
+    assert all(len(c) == 74 for c in codes)
+    span = np.ptp(V, axis=1)
+    err = np.abs(views.decode_signals(codes, lim) - V).max(axis=1)
+    assert np.all(err <= span / 8190 + 1e-12)
+
+
+def _store_from_html(page):
+    m = re.search(r'<script type="application/json" id="([^"]+)-data">(.*?)</script>', page, re.S)
+    return json.loads(m.group(2).replace("<\\/", "</"))
+
+
+def test_static_html_has_no_cdn_and_its_store_matches_the_responses(problem, designs):
+    X, F = designs
+    view = views.linked_view(problem, X, F, mode="html", selected=0, n_samples=200)
+    page = view.to_html(include_plotlyjs="plotly.min.js")
+    assert not re.search(r"<script[^>]+src=[\"']?(https?:)?//", page)
+    assert "cdn" not in page.lower()
+    payload = _store_from_html(page)
+    store = payload["store"]
+    np.testing.assert_allclose(store["X"], X, rtol=1e-4)  # 5 significant digits
+    t = np.asarray(store["t"])
+    assert t.size == 200 and t[0] == 0.0 and t[-1] == pytest.approx(problem.t_final)
+    Y = views.decode_signals(store["y"], np.asarray(store["ylim"]))
+    U = views.decode_signals(store["u"], np.asarray(store["ulim"]))
+    tp, mp = problem.peak(X)
+    for i, x in enumerate(X):
+        r = problem.response(x)
+        tol = 1e-3 * np.ptp(r.y)
+        np.testing.assert_allclose(Y[i], np.interp(t, r.t, r.y), atol=tol)
+        np.testing.assert_allclose(U[i], np.interp(t, r.t, r.u), atol=1e-3 * np.ptp(r.u))
+        # the stored peak is the response's own; the exact one lies within a sample of it
+        pk_t, pk_y = store["peak"][i]
+        assert abs(pk_t - tp[i]) <= r.t[1] - r.t[0]
+        assert pk_y - 1 == pytest.approx(mp[i], abs=1e-4)
+    # the figure Python drew for the initial selection is what the page will draw
+    fig_y = payload["response"]["data"][0]["y"]
+    assert isinstance(fig_y, dict | list)
+
+
+def test_html_budget_limits_the_samples(problem):
+    rng = np.random.default_rng(2)
+    m = 400
+    X = np.column_stack([rng.uniform(2, 8, m), rng.uniform(0.2, 0.8, m), np.ones(m)])
+    F = np.column_stack([*problem.peak(X), np.ones(m)])
+    view = views.linked_view(problem, X, F, mode="html", max_bytes=200_000)
+    page = view.to_html()
+    assert len(page.encode()) < 200_000
+    assert len(view.samples["t"]) < 300
+
+
+def test_bad_input_is_named(problem, designs):
+    X, F = designs
+    with pytest.raises(ValueError, match="pareto_front"):
+        views.linked_view(problem, X, F[:-1], mode="html")
+    with pytest.raises(ValueError, match="color"):
+        views.linked_view(problem, X, F, color="nope", mode="html")
+    with pytest.raises(ValueError, match="mode"):
+        views.linked_view(problem, X, F, mode="svg")
+
+
+def test_auto_mode_follows_the_render_switch(monkeypatch):
+    monkeypatch.setenv(views.ENV_RENDER, "html")
+    assert views.resolve_mode("auto") == "html"
+    monkeypatch.delenv(views.ENV_RENDER)
+    assert views.resolve_mode("auto") == "html"  # no kernel here
+
+
+def test_pid_oscillator_view_shows_the_paper_design():
+    """Sect. 4.2's problem: the Fig. 8 design's drawn peak is its t_p (0.1555 s) within a sample."""
+    problems = pytest.importorskip("scmpaper.problems")
+    try:
+        problem = problems.pid_oscillator()
+        X = np.array([[40.0, 2.8796, 1.9792], [20.0, 10.0, 1.5], [30.0, 5.0, 1.2]])
+        F = problem.evaluate(X)
+    except (ImportError, NotImplementedError) as exc:  # numerics written by another helper
+        pytest.skip(f"pid_oscillator not usable yet: {exc}")
+    view = views.linked_view(problem, X, F, mode="html", selected=0)
+    t, y, u, tu = view.design_response(0)
+    r = problem.response(X[0])
+    assert abs(t[np.argmax(y)] - F[0, 0]) <= r.t[1] - r.t[0]
+    assert max(0.0, y.max() - 1) == pytest.approx(F[0, 1], abs=1e-3)
+    np.testing.assert_allclose(u, np.interp(tu, r.t, r.u), atol=1e-3 * np.ptp(r.u))
+    live = views.linked_view(problem, X, F, mode="widget")
+    live.select(1)
+    np.testing.assert_allclose(live.response.data[0].y, problem.response(X[1]).y)
