@@ -47,16 +47,19 @@ def bench_descent(n_fast: int, n_cvxpy: int) -> None:
     rng = np.random.default_rng(0)
     J = rng.normal(size=(n_fast, 3, 3))
     t_fast = best_time(lambda: fliege_svaiter(J))
+    t_first = best_time(lambda: fliege_svaiter(J[:256], backend="cvxpy"), repeat=1)
+    # the compiled (DPP) problem is cached, so this measures re-solves only
     t_cvx = best_time(lambda: fliege_svaiter(J[:n_cvxpy], backend="cvxpy"), repeat=1)
     err = np.abs(fliege_svaiter(J[:n_cvxpy]) - fliege_svaiter(J[:n_cvxpy], backend="cvxpy")).max()
     r_fast, r_cvx = n_fast / t_fast, n_cvxpy / t_cvx
     print("fliege_svaiter on random (n, 3, 3) Jacobians")
     print(f"  fast : {n_fast:>9,d} cells in {t_fast:8.3f} s = {r_fast:12,.0f} cells/s")
     print(f"  cvxpy: {n_cvxpy:>9,d} cells in {t_cvx:8.3f} s = {r_cvx:12,.0f} cells/s")
+    print(f"         (first call, 256 cells, including cvxpy compilation: {t_first:.3f} s)")
     print(f"  ratio fast / cvxpy = {r_fast / r_cvx:,.0f}x   max |v_fast - v_cvxpy| = {err:.1e}")
 
 
-def bench_pareto(n: int, n_sub: int) -> None:
+def bench_pareto(n: int, n_sub: int, n_brute: int) -> None:
     import moocore
     from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
@@ -64,27 +67,39 @@ def bench_pareto(n: int, n_sub: int) -> None:
     t_ours = best_time(lambda: nondominated(F))
     t_moo = best_time(lambda: moocore.is_nondominated(F, keep_weakly=True))
     same = np.array_equal(nondominated(F), moocore.is_nondominated(F, keep_weakly=True))
-    S = F[:n_sub]
+    S, T = F[:n_sub], F[:n_brute]
     t_sub = best_time(lambda: nondominated(S))
-    t_brute = best_time(lambda: brute_nondominated(S), repeat=1)
-    t_pymoo = best_time(
-        lambda: NonDominatedSorting().do(S, only_non_dominated_front=True), repeat=1
+    t_pymoo = best_time(lambda: NonDominatedSorting().do(S, only_non_dominated_front=True), 1)
+    same_sub = np.array_equal(
+        np.flatnonzero(nondominated(S)),
+        np.sort(NonDominatedSorting().do(S, only_non_dominated_front=True)),
     )
-    same_sub = np.array_equal(nondominated(S), brute_nondominated(S))
+    t_small = best_time(lambda: nondominated(T))
+    t_brute = best_time(lambda: brute_nondominated(T), repeat=1)
+    same_brute = np.array_equal(nondominated(T), brute_nondominated(T))
     print(f"nondominated on random 3-objective points ({int(nondominated(F).sum())} on the front)")
     print(f"  ours   : {n:>9,d} points in {t_ours:8.3f} s")
-    print(f"  moocore: {n:>9,d} points in {t_moo:8.3f} s   (C; ratio ours/moocore "
-          f"= {t_ours / t_moo:.1f}x time, identical mask: {same})")
-    print(f"  subset : {n_sub:>9,d} points, ours {t_sub:.4f} s, brute force {t_brute:.3f} s "
-          f"({t_brute / t_sub:,.0f}x), pymoo NDS {t_pymoo:.3f} s ({t_pymoo / t_sub:,.0f}x); "
-          f"identical: {same_sub}")
+    print(
+        f"  moocore: {n:>9,d} points in {t_moo:8.3f} s   (C; ratio ours/moocore "
+        f"= {t_ours / t_moo:.1f}x time, identical mask: {same})"
+    )
+    print(
+        f"  subset : {n_sub:>9,d} points, ours {t_sub:.4f} s, pymoo NDS {t_pymoo:.3f} s "
+        f"({t_pymoo / t_sub:,.0f}x); identical: {same_sub}"
+    )
+    print(
+        f"  subset : {n_brute:>9,d} points, ours {t_small:.4f} s, O(n^2) brute force "
+        f"{t_brute:.3f} s ({t_brute / t_small:,.0f}x); identical: {same_brute}"
+    )
 
     X = np.abs(np.random.default_rng(2).normal(size=(n, 3)))
     X /= np.linalg.norm(X, axis=1, keepdims=True)
     t_sph = best_time(lambda: nondominated(X), repeat=1)
     t_sph_moo = best_time(lambda: moocore.is_nondominated(X, keep_weakly=True), repeat=1)
-    print(f"  sphere octant, all {n:,d} points non-dominated: ours {t_sph:.3f} s, "
-          f"moocore {t_sph_moo:.3f} s ({t_sph / t_sph_moo:.1f}x)")
+    print(
+        f"  sphere octant, all {n:,d} points non-dominated: ours {t_sph:.3f} s, "
+        f"moocore {t_sph_moo:.3f} s ({t_sph / t_sph_moo:.1f}x)"
+    )
 
 
 def main() -> None:
@@ -93,10 +108,10 @@ def main() -> None:
     args = parser.parse_args()
     if args.quick:
         bench_descent(20_000, 512)
-        bench_pareto(100_000, 2_000)
+        bench_pareto(100_000, 5_000, 1_000)
     else:
         bench_descent(200_000, 4_096)
-        bench_pareto(1_000_000, 20_000)
+        bench_pareto(1_000_000, 20_000, 5_000)
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
+from scmpaper import lqr  # noqa: E402
 from scmpaper.problems import lqr_foptd  # noqa: E402
 
 
@@ -75,6 +76,17 @@ def main(n_batched: int = 20_000, n_loop: int = 300) -> None:
     t_batch = best_time(lambda: problem.evaluate(X), repeat=5)
     t_loop = best_time(lambda: loop_objectives(problem, X[:n_loop]), repeat=2)
 
+    # the gains alone: the structured (predictor) path that evaluate uses, and the full
+    # 12 x 12 doubling (SDA) it replaces
+    S = problem.Az.shape[0]
+    Q = np.zeros((n_batched, S, S))
+    Q[:, 0, 0], Q[:, 1, 1] = X[:, 0], X[:, 1]
+    R = X[:, 2:, None]
+    t_auto = best_time(lambda: lqr.dlqr(problem.Az, problem.Bz, Q, R), repeat=3)
+    t_sda = best_time(lambda: lqr.dlqr(problem.Az, problem.Bz, Q, R, method="sda"), repeat=2)
+    dK = np.abs(lqr.dlqr(problem.Az, problem.Bz, Q, R)
+                - lqr.dlqr(problem.Az, problem.Bz, Q, R, method="sda")).max()
+
     F_batch = problem.evaluate(X[:n_loop])
     F_loop = loop_objectives(problem, X[:n_loop])
     diff = np.abs(F_batch - F_loop).max(axis=0)
@@ -89,6 +101,8 @@ def main(n_batched: int = 20_000, n_loop: int = 300) -> None:
     print(f"per-design loop  : {n_loop:6d} designs in {t_loop:8.4f} s = "
           f"{rate_loop:10.0f} designs/s (best of 2)")
     print(f"ratio            : {rate_batch / rate_loop:.0f}x")
+    print(f"dlqr alone       : predictor path {n_batched / t_auto:10.0f} designs/s, full SDA "
+          f"{n_batched / t_sda:10.0f} designs/s, max |dK| {dK:.1e}")
     print(f"max |difference| on {n_loop} designs: t_p {diff[0]:.2e}, M_p {diff[1]:.2e}, "
           f"e_IAE {diff[2]:.2e} (relative {rel[0]:.1e}, {rel[1]:.1e}, {rel[2]:.1e})")
 

@@ -50,6 +50,11 @@ def main() -> None:
     print(f"  Pareto cells            {result.n_pareto:8d}   "
           f"(candidates {result.candidates.size}, groups {result.rounds[0].n_groups})")
 
+    trial, t_trial = timed(solve, problem, problem.bounds, div, step_rule="trial",
+                           progress=False)
+    print(f"same with the group's trial-point step rule: {t_trial:.2f} s, "
+          f"{trial.n_evaluations:,} evaluations, {trial.n_pareto} Pareto cells")
+
     # Breakdown of the overhead, stage by stage, on the same data.
     g = CellGrid(problem.bounds, div)
     cells = g.all_cells()

@@ -86,7 +86,8 @@ for r in res.rounds:
 print(f"Pareto cells: {res.pareto_set.shape[0]}   (paper: {paper.SECT41['pareto_cells']})")
 print(f"objective evaluations: {res.n_evaluations}")
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 print(f"wall time: {run.seconds:.2f} s   (paper: {paper.SECT41['cpu_minutes']:.0f} min)")
 
 # %% [markdown]
@@ -97,13 +98,15 @@ print(f"wall time: {run.seconds:.2f} s   (paper: {paper.SECT41['cpu_minutes']:.0
 
 # %%
 truth = reproduce.brute_force(problem)
-print(reproduce.format_comparison({"SCM (descent)": reproduce.compare(run, truth)}, truth))
+trial = reproduce.sect41(step_rule="trial")  # the authors' step-halving rule, for comparison
+print(reproduce.format_comparison({"SCM, centre rule": reproduce.compare(run, truth),
+                                   "SCM, trial rule": reproduce.compare(trial, truth)}, truth))
 periodic = res.rounds[-1].n_candidates
 print(f"periodic cells of the cell map (Pareto candidates before the filter): {periodic}")
 
 # %% [markdown]
 # The 6,000 centres hold exactly as many non-dominated cells as SCM reports, and SCM finds
-# them all, so the paper's 1,198 cannot be the non-dominated cells of this grid. Two reasons
+# them all with either step rule (notebook 03 explains the rules), so the paper's 1,198 cannot be the non-dominated cells of this grid. Two reasons
 # make many cells periodic here: the peak time of a sampled response is piecewise constant
 # (a multiple of 0.05 s), so its finite-difference gradient is often zero and the descent
 # direction (14) vanishes; and proportional weights give the same gain, so whole rays of
@@ -135,7 +138,8 @@ fig = figures.projections(res.pareto_front, problem.objective_names,
                           title="Fig. 2 as projections")
 plt.show()
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 views.linked_view(problem, res.pareto_set, res.pareto_front, color="t_p",
                   title="Sect. 4.1: Pareto front (click a point)")
 
@@ -197,7 +201,8 @@ print(f"{res.pareto_set.shape[0]} Pareto cells map to {n_distinct} distinct fron
 # %% [markdown]
 # ## Reproduction table
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 print(reproduce.format_table(reproduce.table_sect41(run)))
 
 # %% [markdown]

@@ -43,23 +43,37 @@ print("grid:", " x ".join(map(str, problem.divisions)), "cells, refined", proble
 # %% [markdown]
 # ## The SCM runs (Sect. 3.1): first pass and refinement
 #
-# Three runs: the paper's 7 × 7 × 7 refinement with the Fliege–Svaiter descent map; the
+# Every run maps each cell along the Fliege–Svaiter descent direction (13)–(14), computed from
+# finite differences of the centre values over the cell partition. How far to step is where
+# implementations differ:
+#
+# * **trial rule** — the authors' (NOTES.md): start at the largest cell width and halve the
+#   step until the trial point improves every objective; below half the smallest width take
+#   it anyway. Each trial point costs an evaluation.
+# * **centre rule** — ours, the default: try steps of whole cells along the direction and map
+#   to the first cell whose (cached) centre dominates, else to the cell itself. No evaluations
+#   beyond the centres.
+# * **dominance map** — gradient-free: map to the neighbour that dominates most, or to itself.
+#
+# We run all three with the paper's 7 × 7 × 7 refinement, and the centre rule also with the
 # 3 × 3 × 3 refinement that the Fig. 8 design points to (its gains are centres of a 3 × 3 × 3
-# split of the first grid, see below); and the gradient-free dominance map with 7 × 7 × 7.
+# split of the first grid, see below). The figures show the centre-rule 7 × 7 × 7 run.
 
 # %%
 runs = {
-    "descent 7x7x7": reproduce.sect42(),
-    "descent 3x3x3": reproduce.sect42(refine=((3, 3, 3),)),
+    "centre 7x7x7": reproduce.sect42(),
+    "trial 7x7x7": reproduce.sect42(step_rule="trial"),
     "dominance 7x7x7": reproduce.sect42(map="dominance"),
+    "centre 3x3x3": reproduce.sect42(refine=((3, 3, 3),)),
 }
 for name, r in runs.items():
     print(name)
     print(reproduce.format_rounds(r.result.rounds))
-run = runs["descent 7x7x7"]
+run = runs["centre 7x7x7"]
 res = run.result
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 for name, r in runs.items():
     secs = ", ".join(f"{x.seconds:.2f}" for x in r.result.rounds)
     print(f"{name:16s} wall time {r.seconds:6.2f} s  (rounds: {secs})")
@@ -92,7 +106,8 @@ fig = figures.scatter3d(res.pareto_front, problem.objective_names, size=2,
                         title="Fig. 6: Pareto front (colour: M_p)")
 plt.show()
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 views.linked_view(problem, res.pareto_set, res.pareto_front, color="M_p",
                   title="Sect. 4.2: Pareto front (click a point)")
 
@@ -120,7 +135,7 @@ plt.show()
 # a front whose boundary parts are smooth 2-D surfaces:
 
 # %%
-for name in ("descent 3x3x3", "descent 7x7x7"):
+for name in ("centre 3x3x3", "centre 7x7x7"):
     r = runs[name].result
     f = reproduce.box_faces(problem, r.pareto_set)
     print(f"{name}: {reproduce.count_strands(r.pareto_set, f)}")
@@ -194,7 +209,8 @@ comparison = {name: reproduce.compare(r, truth) for name, r in runs.items()
               if r.refine == ((7, 7, 7),)}
 print(reproduce.format_comparison(comparison, truth))
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 print(f"brute force wall time: {truth.seconds:.1f} s")
 
 # %%
@@ -206,7 +222,8 @@ plt.show()
 # %% [markdown]
 # ## Reproduction table
 
-# %% NBVAL_IGNORE_OUTPUT
+# %%
+# NBVAL_IGNORE_OUTPUT
 print(reproduce.format_table(reproduce.table_sect42(run)))
 
 # %% [markdown]
@@ -218,7 +235,7 @@ print(reproduce.format_table(reproduce.table_sect42(run)[:-1]))
 # %% [markdown]
 # ## The saved result
 #
-# `data/sect42_pid_pareto.csv` holds the descent-map Pareto set and front of the 7 × 7 × 7
+# `data/sect42_pid_pareto.csv` holds the Pareto set and front of the centre-rule 7 × 7 × 7
 # run with its parameters and the package version; `scmpaper reproduce sect42` regenerates it.
 
 # %%

@@ -179,7 +179,7 @@ def _checkpoints(first: int, budget: int, n_history: int) -> np.ndarray:
 
 def run_moea(problem: _Evaluable, algorithm: str = "nsga2", n_evaluations: int = 10_000,
              seed: int = 0, *, pop_size: int = 100, archive: bool = True,
-             n_history: int = 20, penalty: float = PENALTY
+             n_history: int = 20, penalty: float = PENALTY, constraint: bool = True
              ) -> tuple[np.ndarray, np.ndarray, History]:
     """Run a pymoo algorithm on `problem` with exactly `n_evaluations` objective evaluations.
 
@@ -227,7 +227,7 @@ def run_moea(problem: _Evaluable, algorithm: str = "nsga2", n_evaluations: int =
         raise ValueError(f"seed must be a whole number >= 0; got {seed!r}")
     n_history = whole_number(n_history, "n_history")
     budget = whole_number(n_evaluations, "n_evaluations")
-    wrapper = PymooProblem(problem, penalty=penalty, constraint=algorithm != "moead")
+    wrapper = PymooProblem(problem, penalty=penalty, constraint=constraint and algorithm != "moead")
     algo = make_algorithm(algorithm, wrapper.n_obj, pop_size)
     first = len(algo.ref_dirs) if algorithm == "moead" else algo.pop_size
     if budget < first:
@@ -248,6 +248,8 @@ def run_moea(problem: _Evaluable, algorithm: str = "nsga2", n_evaluations: int =
     history: History = []
     while done < budget:
         off = algo.ask()
+        if off is None or len(off) == 0:
+            raise RuntimeError(f"{algorithm} produced no offspring after {done} evaluations")
         if len(off) > budget - done:
             off = off[: budget - done]
             if algorithm == "moead":  # ParallelMOEAD pairs each offspring with a subproblem
@@ -255,9 +257,13 @@ def run_moea(problem: _Evaluable, algorithm: str = "nsga2", n_evaluations: int =
         algo.evaluator.eval(wrapper, off)
         algo.tell(infills=off)
         X, F = wrapper.last
+        if X.shape[0] != len(off):  # pragma: no cover - pymoo evaluated a partial batch
+            raise RuntimeError(f"pymoo evaluated {X.shape[0]} of {len(off)} offspring")
         X_all[done:done + len(off)], F_all[done:done + len(off)] = X, F
         done += len(off)
-        while next_cp < checkpoints.size and done >= checkpoints[next_cp]:
+        if next_cp < checkpoints.size and done >= checkpoints[next_cp]:
+            # One record per generation, however many checkpoints it passed.
+            next_cp = int(np.searchsorted(checkpoints, done, side="right"))
             if archive:
                 cand_X = np.concatenate([front_X, X_all[recorded:done]])
                 cand_F = np.concatenate([front_F, F_all[recorded:done]])
@@ -266,7 +272,6 @@ def run_moea(problem: _Evaluable, algorithm: str = "nsga2", n_evaluations: int =
                 history.append((done, front_F.copy()))
             else:
                 history.append((done, _population_front(algo, wrapper)[1]))
-            next_cp += 1
     if wrapper.n_evaluations - start != budget:  # pragma: no cover - guards the loop above
         raise RuntimeError(f"evaluated {wrapper.n_evaluations - start} designs, not {budget}")
     if archive:

@@ -9,11 +9,16 @@ with the objective values ``F`` (n, k) at their centres, non-finite values alrea
   finite-difference Jacobian :func:`fd_jacobian` taken over the cell partition;
 * :func:`dominance_map`: a gradient-free map to the neighbour that dominates the cell most.
 
-Both maps only ever move a cell to a cell whose centre value **Pareto-dominates** its own
-(``<=`` in every objective, ``<`` in one), or leave it where it is. Dominance is a strict partial
-order, so such a map has no cycles longer than one: its periodic cells are exactly its fixed
-points, the cells no candidate image dominates (the paper's "almost always period-1" becomes
-"always"). Hsu's unravelling (:mod:`scmpaper.unravel`) still runs on the map as it is.
+With the default centre-only step rule, both maps only ever move a cell to a cell whose centre
+value **Pareto-dominates** its own (``<=`` in every objective, ``<`` in one), or leave it where
+it is. Dominance is a strict partial order, so such a map has no cycles longer than one: its
+periodic cells are exactly its fixed points (the paper's "almost always period-1" becomes
+"always"). It follows that on a full grid the non-dominated periodic cells are exactly the
+non-dominated cell centres: every trajectory ends at a fixed point that dominates its start.
+The group's own step rule (``step_rule="trial"`` of :func:`descent_map`) compares values at
+trial points off the lattice instead; it costs extra evaluations, can produce longer cycles,
+and leaves a thinner set of cells around the Pareto set. Hsu's unravelling
+(:mod:`scmpaper.unravel`) runs on any of these maps as it is.
 
 Cells whose own value is not finite map to the sink: they carry no information about a
 descent direction and can never be Pareto optimal.
@@ -29,6 +34,8 @@ from .grid import SINK, CellGrid
 
 ValuesOutside = Callable[[np.ndarray], np.ndarray]
 """Callback giving centre values (m, k), non-finite as +inf, of cells (m,) outside the set."""
+PointValues = Callable[[np.ndarray], np.ndarray]
+"""Callback giving objective values (m, k), non-finite as +inf, at points X (m, q)."""
 
 
 def positions(cells: np.ndarray, query: np.ndarray, n_cells: int | None = None) -> np.ndarray:
@@ -114,8 +121,9 @@ def _trial_steps(max_step: float) -> np.ndarray:
 
 def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
                 backend: str = "fast", metric: str = "cells", max_step: float = 1.0,
-                boundary: str = "project",
-                values_outside: ValuesOutside | None = None) -> np.ndarray:
+                boundary: str = "project", step_rule: str = "centre",
+                values_outside: ValuesOutside | None = None,
+                evaluate_points: PointValues | None = None) -> np.ndarray:
     """The descent cell map (12) with the Fliege-Svaiter direction (13)-(14).
 
     Parameters
@@ -140,9 +148,15 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         longer trial points are clipped to the box, so a flow slides along the boundary and
         Pareto sets on the boundary survive. ``"sink"``: a trial point outside the box maps
         the cell to the sink (the group's rule).
+    step_rule : {"centre", "trial"}
+        ``"centre"`` (default): the centre-only rule of the Notes, no evaluations beyond cell
+        centres. ``"trial"``: the group's rule, which evaluates the objectives at the trial
+        points through ``evaluate_points`` (those evaluations are extra).
     values_outside : callable, optional
-        Gives the centre values of candidate image cells outside ``cells`` (after refinement).
-        Without it such a step maps straight to the sink.
+        ``"centre"`` rule: gives the centre values of candidate image cells outside ``cells``
+        (after refinement). Without it such a step maps straight to the sink.
+    evaluate_points : callable, optional
+        ``"trial"`` rule: objective values at arbitrary points (m, q); required there.
 
     Returns
     -------
@@ -165,6 +179,14 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
 
     An improving image outside ``cells`` (found through ``values_outside``) is the sink: the
     trajectory leaves the set being refined.
+
+    The ``"trial"`` rule is the one of the group's descent-map code: with ``u = v / |v|_2`` in
+    the units of x, the step ``t`` starts at the largest cell width and is halved until
+    ``F(centre + t u)`` is below ``F(centre)`` in every objective; once ``t`` falls below half
+    the smallest width the step is taken anyway (it then stays in the cell). The image is the
+    cell holding the accepted point, so it need not dominate the cell's centre value, and
+    cycles longer than one can occur; each halving costs one evaluation per cell still
+    searching.
     """
     from .descent import fliege_svaiter  # the direction solver lives in its own module
 
@@ -174,6 +196,10 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         raise ValueError(f"boundary must be 'project' or 'sink'; got {boundary!r}")
     if not (np.isfinite(max_step) and max_step >= 1):
         raise ValueError(f"max_step must be a finite number >= 1 (cells); got {max_step!r}")
+    if step_rule not in ("centre", "trial"):
+        raise ValueError(f"step_rule must be 'centre' or 'trial'; got {step_rule!r}")
+    if step_rule == "trial" and evaluate_points is None:
+        raise ValueError("evaluate_points must be given for step_rule='trial'")
     cells, F = _check_set(grid, cells, F)
     n = cells.size
     image = np.full(n, SINK, dtype=np.int64)
@@ -192,6 +218,9 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         # Projected direction: on a boundary cell drop the components pointing out of the box.
         out = ((multi == 0) & (V < 0)) | ((multi == grid.divisions - 1) & (V > 0))
         V = np.where(out, 0.0, V)
+    if step_rule == "trial":
+        _trial_rule(grid, cells, F, image, idx, V * grid.widths, boundary, evaluate_points)
+        return image
     norm = np.max(np.abs(V), axis=1) if V.size else np.zeros(idx.size)
     moving = norm > 0
     todo = idx[moving]
@@ -205,7 +234,7 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         m = np.floor(u0 + s * d).astype(np.int64)
         inside = np.all((m >= 0) & (m < grid.divisions), axis=1)
         m = np.clip(m, 0, grid.divisions - 1)
-        cand = m @ grid._strides
+        cand = grid.ravel(m)
         pos = positions(cells, cand, grid.n_cells)
         Fc = np.full((todo.size, F.shape[1]), np.inf)
         Fc[pos >= 0] = F[pos[pos >= 0]]
@@ -223,6 +252,32 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         keep = ~accept
         todo, d, u0 = todo[keep], d[keep], u0[keep]
     return image
+
+
+def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndarray,
+                idx: np.ndarray, V: np.ndarray, boundary: str,
+                evaluate_points: PointValues) -> None:
+    """The group's step rule with evaluations at trial points; fills ``image[idx]``."""
+    norm = np.linalg.norm(V, axis=1)
+    moving = norm > 0
+    todo = idx[moving]
+    u = V[moving] / norm[moving, None]
+    x0 = grid.centres(cells[todo])
+    t, floor = float(np.max(grid.widths)), float(np.min(grid.widths)) / 2
+    while todo.size:
+        X = x0 + t * u
+        if boundary == "project":
+            X = np.clip(X, grid.lo, grid.hi)
+        last = t < floor  # below the floor the step is taken anyway
+        accept = np.ones(todo.size, dtype=bool)
+        if not last:
+            accept = np.all(evaluate_points(X) < F[todo], axis=1)
+        target = grid.locate(X)  # SINK outside the box
+        pos = positions(cells, target, grid.n_cells)
+        image[todo[accept]] = np.where(pos >= 0, target, SINK)[accept]
+        keep = ~accept
+        todo, u, x0 = todo[keep], u[keep], x0[keep]
+        t /= 2
 
 
 def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -266,7 +321,7 @@ def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarra
     for off in grid.neighbourhood_offsets():
         moved = multi + off
         ok = np.all((moved >= 0) & (moved < grid.divisions), axis=1)
-        nb = np.where(ok, moved @ grid._strides, SINK)
+        nb = np.where(ok, grid.ravel(moved), SINK)
         pos = positions(cells, nb, grid.n_cells)
         has = pos >= 0
         Fn = np.full_like(F, np.inf)

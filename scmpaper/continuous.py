@@ -40,14 +40,15 @@ __all__ = ["step_objectives", "step_response"]
 
 # A mode is dropped from the grid-step rule once |c| max(1, |lambda|) exp(Re lambda t)
 # falls below this fraction of |r|: after that it cannot move y or y' by more than that.
-_TERM_TOL = 1e-9
+_TERM_TOL = 1e-8
 # Grid points per half period pi/|Im lambda| of every live oscillatory mode, and per time
 # constant 1/|Re lambda| of every live mode: consecutive roots of y' (or of y - r) of a
 # damped oscillation are pi/|Im lambda| apart, so this step does not miss them.
 _PTS_PER_HALF_PERIOD = 4.0
 _PTS_PER_TIME_CONSTANT = 1.0
-# Intervals of the last stretch of the grid, where every mode is negligible.
-_N_TAIL = 8
+# Intervals of the last stretch of the grid, where every mode is negligible (y is y_ss
+# to within s tol there, so nothing in it can change the objectives by more than that).
+_N_TAIL = 1
 # At most this many grid points per design (oscillations faster than about
 # _MAX_POINTS / (4 t_final) half periods per second would be under-resolved).
 _MAX_POINTS = 2**20
@@ -355,7 +356,8 @@ def _flat_grid(starts: np.ndarray, lengths: np.ndarray, counts: np.ndarray):
     seg = np.repeat(np.arange(c.size), c)
     first = np.cumsum(c) - c
     m = np.arange(seg.size) - first[seg]
-    t = starts.ravel()[seg] + lengths.ravel()[seg] * (m / np.maximum(c[seg], 1))
+    h = lengths.ravel() / np.maximum(c, 1)
+    t = starts.ravel()[seg] + h[seg] * m
     return seg // p, t
 
 
@@ -569,7 +571,7 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     Roots are bracketed on a per-design grid whose step is at most a quarter of the
     half period ``pi / |Im lambda|`` and one time constant ``1 / |Re lambda|`` of each
     mode still alive (a mode dies once its contribution to y and y' is below
-    ``1e-9 |r|``); after all modes have died only a few grid intervals remain, so
+    ``1e-8 |r|``); after all modes have died only a few grid intervals remain, so
     the cost per design is independent of ``t_final`` and of the slow modes. Pairs of
     roots closer than the step (tangencies) can be missed; they change the objectives
     only by the height of a bump that the grid does not see.

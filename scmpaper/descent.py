@@ -49,6 +49,7 @@ References
 
 from __future__ import annotations
 
+from functools import lru_cache
 from itertools import combinations
 from typing import NamedTuple
 
@@ -63,6 +64,8 @@ _MAX_OBJECTIVES_FAST = 10
 # Relative eigenvalue cut-off of the pseudo-inverse used on each face: faces
 # that are (numerically) affinely dependent are covered by their sub-faces.
 _RCOND = 1e-13
+# Bound on (cells x faces x objectives) held at once by the fast solver.
+_CHUNK_ELEMENTS = 2_000_000
 # Cells per cvxpy problem instance; bounded so one solve stays small.
 _CVXPY_CHUNK = 256
 # The objective of (14) is 1-strongly convex, so a duality gap eps bounds the
@@ -70,6 +73,7 @@ _CVXPY_CHUNK = 256
 # strict complementarity fails (a zero gradient, v = 0) can stall the interior
 # point method short of that, so the solve falls back to looser tolerances.
 _CLARABEL_TOLERANCES = (1e-13, 1e-12, 1e-11)
+
 
 class DescentDirection(NamedTuple):
     """Full output of :func:`fliege_svaiter`.
@@ -107,51 +111,69 @@ def _as_jacobians(J: np.ndarray, name: str) -> np.ndarray:
 
 
 def _face_solve(Gs: np.ndarray) -> np.ndarray:
-    """Weights (n, s) of the minimum-norm point of the affine hull of each cell's s rows.
+    """Weights (s, n) of the minimum-norm point of the affine hull of s points per cell.
 
-    With ``p = g_0 + D^T mu`` and ``D`` the differences ``g_j - g_0``, the
-    normal equations are ``(D D^T) mu = -D g_0``; a pseudo-inverse solves them
-    also for affinely dependent rows, where any solution gives the same point.
+    `Gs` has shape (s, q, n): the cell axis last, so that every operation runs
+    over long contiguous vectors. With ``p = g_0 + D^T mu`` and ``D`` the
+    differences ``g_j - g_0`` (taken directly, not from a Gram matrix, so
+    nearly equal gradients keep their relative accuracy), the normal equations
+    are ``(D D^T) mu = -D g_0``. Affinely dependent faces get ``mu = 0`` (for
+    s <= 3) or a pseudo-inverse solution; either way the candidate is a point
+    of the hull, and the exact answer comes from an affinely independent
+    sub-face.
     """
-    n, s, _ = Gs.shape
+    s, _, n = Gs.shape
     if s == 1:
-        return np.ones((n, 1))
-    D = Gs[:, 1:, :] - Gs[:, :1, :]
-    b = -np.einsum("nij,nj->ni", D, Gs[:, 0, :])
-    A = np.einsum("nij,nlj->nil", D, D)
+        return np.ones((1, n))
+    D = Gs[1:] - Gs[:1]
+    b = -(D * Gs[:1]).sum(axis=1)
     if s == 2:
-        a = A[:, 0, 0]
-        ok = a > 0
-        mu = np.zeros((n, 1))
-        mu[ok, 0] = b[ok, 0] / a[ok]
+        a = (D[0] * D[0]).sum(axis=0)
+        mu = np.divide(b, a, out=np.zeros_like(b), where=a > 0)
+    elif s == 3:
+        # 2 x 2 normal equations by Cramer's rule; det / (a c) = sin^2 of the
+        # angle between the two edges, so the cut-off is scale free.
+        a = (D[0] * D[0]).sum(axis=0)
+        c = (D[1] * D[1]).sum(axis=0)
+        off = (D[0] * D[1]).sum(axis=0)
+        det = a * c - off * off
+        ok = det > _RCOND * a * c
+        det = np.where(ok, det, 1.0)
+        mu = np.stack([c * b[0] - off * b[1], a * b[1] - off * b[0]])
+        mu = np.where(ok, mu / det, 0.0)
     else:
+        A = np.einsum("iqn,jqn->nij", D, D)
         w, Q = np.linalg.eigh(A)
         keep = w > _RCOND * w[:, -1:]
         inv_w = np.divide(1.0, w, out=np.zeros_like(w), where=keep)
-        mu = np.einsum("nij,nj,nlj,nl->ni", Q, inv_w, Q, b)
-    return np.concatenate([1.0 - mu.sum(axis=1, keepdims=True), mu], axis=1)
+        mu = np.einsum("nij,nj,nlj,ln->in", Q, inv_w, Q, b)
+    return np.concatenate([1.0 - mu.sum(axis=0, keepdims=True), mu], axis=0)
 
 
 def _min_norm_weights(G: np.ndarray) -> np.ndarray:
     """Simplex weights (n, k) of the minimum-norm point of each cell's rows (finite G)."""
     n, k, q = G.shape
-    best = np.full(n, np.inf)
-    lam_best = np.zeros((n, k))
-    for size in range(1, min(k, q + 1) + 1):
-        for face in combinations(range(k), size):
-            idx = list(face)
-            Gs = G[:, idx, :]
+    faces = [
+        list(face) for size in range(1, min(k, q + 1) + 1) for face in combinations(range(k), size)
+    ]
+    chunk = max(1, _CHUNK_ELEMENTS // (len(faces) * k))
+    out = np.empty((n, k))
+    for lo in range(0, n, chunk):
+        Gt = np.ascontiguousarray(G[lo : lo + chunk].transpose(1, 2, 0))  # (k, q, m)
+        m = Gt.shape[2]
+        norm2 = np.empty((len(faces), m))
+        lams = np.zeros((len(faces), k, m))
+        for f, idx in enumerate(faces):
+            Gs = Gt[idx]
             lam = np.clip(_face_solve(Gs), 0.0, None)
             # lam sums to >= 1 after clipping, so the division is safe; the
             # result is a point of the hull whatever the face's conditioning.
-            lam /= lam.sum(axis=1, keepdims=True)
-            p = np.einsum("ns,nsq->nq", lam, Gs)
-            norm2 = np.einsum("nq,nq->n", p, p)
-            better = norm2 < best
-            best[better] = norm2[better]
-            lam_best[np.ix_(better, idx)] = lam[better]
-            lam_best[np.ix_(better, [j for j in range(k) if j not in face])] = 0.0
-    return lam_best
+            lam /= lam.sum(axis=0)
+            p = (lam[:, None, :] * Gs).sum(axis=0)
+            norm2[f] = (p * p).sum(axis=0)
+            lams[f, idx] = lam
+        out[lo : lo + chunk] = lams[np.argmin(norm2, axis=0), :, np.arange(m)]
+    return out
 
 
 def min_norm_point(
@@ -167,7 +189,9 @@ def min_norm_point(
     critical_tol : float, optional
         A point shorter than ``critical_tol`` times the longest row of its
         batch is set to exactly 0: the batch is Pareto-critical to working
-        precision.
+        precision. So is a point ``p != 0`` with ``g_i . p <= 0`` for some row,
+        which the exact point never has (``g_i . p >= |p|^2``) and a rounded
+        one only next to a critical point.
     return_weights : bool, optional
         Also return the simplex weights ``lam`` with ``p = lam @ G``.
 
@@ -194,12 +218,17 @@ def min_norm_point(
             f"{_MAX_OBJECTIVES_FAST} (use fliege_svaiter(..., backend='cvxpy'))"
         )
     valid = np.all(np.isfinite(G), axis=(1, 2))
+    G = np.where(valid[:, None, None], G, 0.0)
     lam = np.zeros((n, k))
     if valid.any():
         lam[valid] = _min_norm_weights(G[valid])
-    p = np.einsum("nk,nkq->nq", lam, np.where(valid[:, None, None], G, 0.0))
-    scale = np.sqrt(np.max(np.einsum("nkq,nkq->nk", G, G), axis=1, initial=0.0, where=valid[:, None]))
+    p = np.einsum("nk,nkq->nq", lam, G)
+    scale = np.sqrt(np.max(np.einsum("nkq,nkq->nk", G, G), axis=1, initial=0.0))
     tiny = np.sqrt(np.einsum("nq,nq->n", p, p)) <= critical_tol * scale
+    # The exact point has g_i . p >= |p|^2 > 0 for all i unless p = 0; a computed
+    # p that fails g_i . p > 0 is a rounding-level remainder of a critical point
+    # (e.g. a sliver of a face through 0), and -p would not descend.
+    tiny |= np.min(np.einsum("nkq,nq->nk", G, p), axis=1, initial=np.inf) <= 0.0
     p[tiny] = 0.0
     p += 0.0  # turn -0.0 into 0.0
     return (p, lam) if return_weights else p
@@ -226,17 +255,11 @@ def _solve_accurately(prob, what: str) -> None:
     )
 
 
-def _cvxpy_directions(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Reference solution of (13)-(14) with cvxpy + Clarabel: directions and dual weights."""
+@lru_cache(maxsize=8)
+def _cvxpy_problem(m: int, k: int, q: int) -> tuple:
+    """Problem (13)-(14) for m stacked cells, J as parameters; cached so DPP compiles once."""
     import cvxpy as cp
 
-    n, k, q = J.shape
-    # (14) is homogeneous, v(c J) = c v(J): solving every cell at unit scale
-    # makes Clarabel's absolute tolerances mean the same for all cells.
-    scale = np.max(np.linalg.norm(J, axis=2), axis=1)
-    scale = np.where(scale > 0, scale, 1.0)
-    J = J / scale[:, None, None]
-    m = min(_CVXPY_CHUNK, n)
     V = cp.Variable((m, q))
     a = cp.Variable(m)
     P = [cp.Parameter((m, q)) for _ in range(k)]
@@ -244,6 +267,20 @@ def _cvxpy_directions(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # of (14); the sum of their objectives separates.
     cons = [cp.sum(cp.multiply(P[i], V), axis=1) <= a for i in range(k)]
     prob = cp.Problem(cp.Minimize(cp.sum(a) + 0.5 * cp.sum_squares(V)), cons)
+    return prob, V, P, cons
+
+
+def _cvxpy_directions(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reference solution of (13)-(14) with cvxpy + Clarabel: directions and dual weights."""
+    n, k, q = J.shape
+    # (14) is homogeneous, v(c J) = c v(J): solving every cell at unit scale
+    # makes Clarabel's absolute tolerances mean the same for all cells.
+    scale = np.max(np.linalg.norm(J, axis=2), axis=1)
+    scale = np.where(scale > 0, scale, 1.0)
+    J = J / scale[:, None, None]
+    # chunk sizes are powers of two so that few problem sizes get compiled
+    prob, V, P, cons = _cvxpy_problem(min(_CVXPY_CHUNK, 1 << (n - 1).bit_length()), k, q)
+    m = V.shape[0]
     v = np.zeros((n, q))
     lam = np.zeros((n, k))
     for lo in range(0, n, m):
@@ -276,8 +313,8 @@ def fliege_svaiter(
     backend : {"fast", "cvxpy"}, optional
         ``"fast"``: exact dual solver (minimum-norm point of the convex hull of
         the gradients), vectorised over cells. ``"cvxpy"``: the primal
-        program solved with Clarabel (duality gap and
-        feasibility tolerances 1e-13, loosened to 1e-12 or 1e-11 where it stalls), a slow reference.
+        program solved with Clarabel (gap and feasibility tolerances 1e-13,
+        loosened to 1e-12 or 1e-11 where it stalls), a slow reference.
     full_output : bool, optional
         Return a :class:`DescentDirection` (v, theta, weights, valid) instead of v.
     critical_tol : float, optional
@@ -309,6 +346,8 @@ def fliege_svaiter(
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}; got {backend!r}")
+    if not (np.isfinite(critical_tol) and critical_tol >= 0):
+        raise ValueError(f"critical_tol must be finite and >= 0; got {critical_tol!r}")
     J = _as_jacobians(J, "J")
     n, k, q = J.shape
     valid = np.all(np.isfinite(J), axis=(1, 2))

@@ -28,7 +28,7 @@ def _label(name: str) -> str:
 def scatter3d(points: np.ndarray, names: Sequence[str], *, color: np.ndarray | None = None,
               color_name: str | None = None, title: str = "", size: float = 4.0,
               ax=None) -> Figure:
-    """3-D scatter of `points` (m, 3) with axis `names`, coloured by `color` (default: the third axis).
+    """3-D scatter of `points` (m, 3) with axis `names`, coloured by `color` (default: 3rd axis).
 
     Used for the Pareto sets (Figs. 1, 5) and fronts (Figs. 2, 6).
     """

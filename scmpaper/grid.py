@@ -117,14 +117,24 @@ class CellGrid:
     def multi_index(self, cells: np.ndarray | Sequence[int]) -> np.ndarray:
         """Multi-indices (n, q) of flat cell indices (n,); the cells must be valid (not SINK)."""
         cells = self._valid_cells(cells)
-        return (cells[:, None] // self._strides) % self.divisions
+        out = np.empty((cells.size, self.q), dtype=np.int64)
+        for j, col in enumerate(np.unravel_index(cells, tuple(self.divisions))):
+            out[:, j] = col
+        return out
+
+    def ravel(self, multi: np.ndarray) -> np.ndarray:
+        """Flat indices (...,) of in-range multi-indices (..., q), without checks."""
+        # A loop over the q axes: numpy's integer matmul does not use BLAS and is slow.
+        flat = multi[..., 0] * self._strides[0]
+        for j in range(1, self.q):
+            flat = flat + multi[..., j] * self._strides[j]
+        return flat
 
     def flat_index(self, multi: np.ndarray | Sequence[Sequence[int]]) -> np.ndarray:
         """Flat indices (n,) of multi-indices (n, q); those outside the grid give :data:`SINK`."""
         multi = np.asarray(multi, dtype=np.int64).reshape(-1, self.q)
         inside = np.all((multi >= 0) & (multi < self.divisions), axis=1)
-        flat = multi @ self._strides
-        return np.where(inside, flat, SINK)
+        return np.where(inside, self.ravel(multi), SINK)
 
     def centres(self, cells: np.ndarray | Sequence[int]) -> np.ndarray:
         """Centres (n, q) of flat cell indices (n,)."""
@@ -143,7 +153,7 @@ class CellGrid:
             inside = np.all((X >= self.lo) & (X <= self.hi), axis=1)
         # Rounding can put a point just below hi into cell N; and hi itself belongs to N - 1.
         m = np.clip(np.where(np.isfinite(m), m, 0), 0, self.divisions - 1).astype(np.int64)
-        return np.where(inside, m @ self._strides, SINK)
+        return np.where(inside, self.ravel(m), SINK)
 
     def _valid_cells(self, cells: np.ndarray | Sequence[int]) -> np.ndarray:
         cells = np.asarray(cells, dtype=np.int64).reshape(-1)
@@ -167,11 +177,18 @@ class CellGrid:
 
     def shift(self, cells: np.ndarray | Sequence[int], offsets: np.ndarray) -> np.ndarray:
         """Flat indices (n, r) of ``cells`` (n,) moved by each offset (r, q); SINK outside."""
+        cells = self._valid_cells(cells)
         multi = self.multi_index(cells)
         offsets = np.asarray(offsets, dtype=np.int64).reshape(-1, self.q)
-        moved = multi[:, None, :] + offsets[None, :, :]
-        inside = np.all((moved >= 0) & (moved < self.divisions), axis=2)
-        return np.where(inside, moved @ self._strides, SINK)
+        out = np.empty((cells.size, offsets.shape[0]), dtype=np.int64)
+        for r, off in enumerate(offsets):
+            # Flat arithmetic, checking only the axes that move: cheap 1-D operations.
+            inside = np.ones(cells.size, dtype=bool)
+            for j in np.flatnonzero(off):
+                moved = multi[:, j] + off[j]
+                inside &= (moved >= 0) & (moved < self.divisions[j])
+            out[:, r] = np.where(inside, cells + int(off @ self._strides), SINK)
+        return out
 
     def axis_neighbours(self, cells: np.ndarray | Sequence[int]) -> np.ndarray:
         """The 2q axis neighbours (n, 2q) of each cell, columns as :meth:`axis_offsets`."""
@@ -212,7 +229,7 @@ class CellGrid:
         local = np.array(list(itertools.product(*(range(int(f)) for f in factors))),
                          dtype=np.int64)
         fine = (multi[:, None, :] * factors + local[None, :, :]).reshape(-1, self.q)
-        return finer, np.sort(fine @ finer._strides)
+        return finer, np.sort(finer.ravel(fine))
 
     def parent(self, finer: CellGrid, subcells: np.ndarray | Sequence[int]) -> np.ndarray:
         """Flat indices in this grid of the cells holding ``subcells`` of a refinement ``finer``."""
@@ -221,4 +238,4 @@ class CellGrid:
                 and np.array_equal(finer.bounds, self.bounds)):
             raise ValueError("finer must be a refinement of this grid (same bounds, divisions "
                              "an integer multiple)")
-        return (finer.multi_index(subcells) // ratio) @ self._strides
+        return self.ravel(finer.multi_index(subcells) // ratio)

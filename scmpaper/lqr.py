@@ -24,6 +24,11 @@ on the symplectic pencil it never inverts A, which matters here: the shift
 register of the delayed input (19)-(20) makes A singular. ``I + G_j H_j`` is
 always invertible because G_j and H_j are symmetric positive semidefinite.
 
+For the input-delay structure (19)-(20) with Q on the plant states only,
+:func:`dlqr` by default skips the shift register altogether: the gain is the
+delay-free LQR gain applied to the predicted state ``x(k+N)`` (exact; see
+:func:`input_delay_slots`), a 2 x 2 DARE in Sect. 4.1 instead of a 12 x 12 one.
+
 References
 ----------
 Hernández et al. (2013), eq. (21).

@@ -62,9 +62,7 @@ def dominates(a: np.ndarray, b: np.ndarray) -> bool:
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
     if a.ndim != 1 or b.shape != a.shape:
-        raise ValueError(
-            f"a and b must be 1-D of equal length; got shapes {a.shape} and {b.shape}"
-        )
+        raise ValueError(f"a and b must be 1-D of equal length; got shapes {a.shape} and {b.shape}")
     return bool(np.all(a <= b) and np.any(a < b))
 
 
@@ -197,8 +195,9 @@ def nondominated(F: np.ndarray) -> np.ndarray:
 
     Notes
     -----
-    Exact, O(n log^(k-1) n) after an O(n k) pre-filter; 10^6 random points in
-    three objectives take about a second. See the module docstring.
+    Exact, O(n log^(k-1) n) after an O(n k) pre-filter. On 2 cores, 10^6
+    random points in three objectives take about 0.3 s, and 10^6 points that
+    are all non-dominated (a sphere octant) about 3 s. See the module docstring.
 
     Examples
     --------

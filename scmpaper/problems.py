@@ -173,7 +173,11 @@ class LQRDelayProblem(Problem):
         self.dt = positive(self.dt, "dt")
         self.t_final = positive(self.t_final, "t_final")
         self.n_delay = digital.delay_samples(self.plant.tau, self.dt)
-        self.n_steps = whole_number(round(self.t_final / self.dt), "t_final / dt")
+        ratio = self.t_final / self.dt
+        if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+            raise ValueError(f"t_final must be a whole number of samples dt; got "
+                             f"t_final={self.t_final!r}, dt={self.dt!r}")
+        self.n_steps = int(round(ratio))
         Phi, Gam = digital.zoh(self.plant.A, np.hstack([self.plant.B, self.plant.E]), self.dt)
         self.Az, self.Bz, self.Ez = digital.input_delay_extension(
             Phi, Gam[:, :1], Gam[:, 1:], self.n_delay)
@@ -192,6 +196,7 @@ class LQRDelayProblem(Problem):
         return lqr.dlqr(self.Az, self.Bz, Q, R)[:, 0, :]
 
     def closed_loop(self, X: np.ndarray) -> ClosedLoop:
+        """Discrete closed loops ``z(k+1) = (Az - Bz K) z(k) + Ez r`` (poles in the z-plane)."""
         K = self.gains(X)
         n = K.shape[0]
         A = self.Az[None] - self.Bz[None, :, :1] * K[:, None, :]

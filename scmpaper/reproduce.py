@@ -31,16 +31,23 @@ class Run:
     seconds: float
     refine: tuple[tuple[int, ...], ...]
     map: str
+    step_rule: str = "centre"
 
 
 def run(problem: Problem, *, refine: tuple[tuple[int, ...], ...] | None = None,
-        map: str = "descent", progress: bool = False) -> Run:
-    """Solve `problem` on its default grid with `refine` rounds (default: the paper's)."""
+        map: str = "descent", step_rule: str = "centre", progress: bool = False) -> Run:
+    """Solve `problem` on its default grid with `refine` rounds (default: the paper's).
+
+    `map` and `step_rule` are those of :func:`scmpaper.scm.solve`: ``step_rule="trial"`` is
+    the authors' rule (halve the step until the trial point improves every objective),
+    ``"centre"`` our default (the image is the first cell along the direction whose centre
+    dominates, else the cell itself).
+    """
     refine = problem.refine if refine is None else tuple(tuple(r) for r in refine)
     start = time.perf_counter()
     result = scm.solve(problem.evaluate, problem.bounds, problem.divisions, refine=refine,
-                       map=map, progress=progress)
-    return Run(problem, result, time.perf_counter() - start, refine, map)
+                       map=map, step_rule=step_rule, progress=progress)
+    return Run(problem, result, time.perf_counter() - start, refine, map, step_rule)
 
 
 def smallest(run: Run, objective: str = "e_IAE") -> tuple[np.ndarray, np.ndarray]:
@@ -59,6 +66,7 @@ def save(run: Run, path: str | Path) -> Path:
         "divisions": list(p.divisions),
         "refine": [list(r) for r in run.refine],
         "map": run.map,
+        "step_rule": run.step_rule,
         "n_pareto": int(run.result.pareto_set.shape[0]),
         "n_evaluations": int(run.result.n_evaluations),
         "date": time.strftime("%Y-%m-%d"),
@@ -177,7 +185,7 @@ def load_saved(name: str) -> tuple[dict, list[str], np.ndarray]:
     return load_table(data_path(name))
 
 
-def same_cells(saved: tuple[dict, list[str], np.ndarray], run: Run, rtol: float = 1e-7) -> bool:
+def same_cells(saved: tuple[dict, list[str], np.ndarray], run: Run, rtol: float = 1e-6) -> bool:
     """Whether a saved result holds the same Pareto cells and values as `run`."""
     _, _, values = saved
     ours = np.hstack([run.result.pareto_set, run.result.pareto_front])
@@ -258,7 +266,8 @@ def pole_summary(poles: np.ndarray) -> str:
     q = np.percentile(angle, [10, 50, 90])
     return (f"designs with a complex pair: {ok.sum()} of {len(poles)}\n"
             f"angle of that pair from the negative real axis: 10/50/90 % = "
-            f"{q[0]:.1f} / {q[1]:.1f} / {q[2]:.1f} deg (damping ratio median {np.median(zeta):.3f})")
+            f"{q[0]:.1f} / {q[1]:.1f} / {q[2]:.1f} deg "
+            f"(damping ratio median {np.median(zeta):.3f})")
 
 
 def brute_force(problem: Problem, refine: tuple[int, ...] = (1, 1, 1)) -> groundtruth.GroundTruth:

@@ -22,7 +22,7 @@ from . import __version__
 
 
 def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarray,
-               meta: Mapping[str, Any], *, digits: int = 8) -> Path:
+               meta: Mapping[str, Any], *, digits: int = 7) -> Path:
     """Write `values` (m, len(columns)) with a metadata header to `path`, atomically.
 
     Parameters
@@ -35,8 +35,8 @@ def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarr
     meta : mapping
         Header entries; values are stored as JSON. ``scmpaper_version`` is added.
     digits : int
-        Significant digits written (the data are cell centres and objective
-        values, so 8 digits are far more than the grid resolution).
+        Significant digits written (cell centres and objective values: 7 digits
+        are far finer than the grid resolution).
     """
     values = np.asarray(values, dtype=float)
     if values.ndim != 2 or values.shape[1] != len(columns):
@@ -51,6 +51,7 @@ def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarr
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write("\n".join(lines) + "\n")
+        os.chmod(tmp, 0o644)  # mkstemp creates 0600; a data file is for everyone to read
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)

@@ -250,7 +250,8 @@ def solve(fun: Callable[[np.ndarray], np.ndarray],
           executor: Any = None,
           progress: bool = True,
           max_step: float = 1.0,
-          metric: str = "cells") -> SCMResult:
+          metric: str = "cells",
+          step_rule: str = "centre") -> SCMResult:
     """Approximate the Pareto set of ``min fun(x)`` over a box with the simple cell mapping.
 
     Parameters
@@ -280,9 +281,11 @@ def solve(fun: Callable[[np.ndarray], np.ndarray],
         ``Client.get_executor()``); ``fun`` must then be picklable for process workers.
     progress : bool
         Show tqdm progress bars for the evaluations.
-    max_step, metric
+    max_step, metric, step_rule
         Step rule and coordinates of the descent map, see
-        :func:`scmpaper.cellmap.descent_map`.
+        :func:`scmpaper.cellmap.descent_map`. The default ``step_rule="centre"`` evaluates
+        nothing but cell centres; ``"trial"`` (the group's rule) also evaluates ``fun`` at the
+        trial points, counted in ``n_evaluations`` but not cached.
 
     Returns
     -------
@@ -303,6 +306,8 @@ def solve(fun: Callable[[np.ndarray], np.ndarray],
         raise ValueError(f"max_step must be a finite number >= 1 (cells); got {max_step!r}")
     if metric not in ("cells", "physical"):
         raise ValueError(f"metric must be 'cells' or 'physical'; got {metric!r}")
+    if step_rule not in ("centre", "trial"):
+        raise ValueError(f"step_rule must be 'centre' or 'trial'; got {step_rule!r}")
     finest = grid.divisions * np.prod(factors, axis=0) if factors else grid.divisions.copy()
     if np.sum(np.log2(2.0 * finest)) >= 62:
         raise ValueError("divisions and refine give more than 2^61 finest cells")
@@ -317,6 +322,7 @@ def solve(fun: Callable[[np.ndarray], np.ndarray],
     cells = grid.all_cells()
     rounds: list[RoundInfo] = []
     un: Unravelled | None = None
+    kept = cells
     for r in range(len(factors) + 1):
         t0 = time.perf_counter()
         n_eval0 = evaluate.n_evaluations if r > 0 else 0  # round 0 includes the probe
@@ -327,7 +333,9 @@ def solve(fun: Callable[[np.ndarray], np.ndarray],
         if map == "descent":
             image = cellmap.descent_map(
                 grid, cells, F, backend=descent_backend, metric=metric, max_step=max_step,
-                values_outside=lambda c, g=grid, d=desc: _values(g, c, cache, evaluate, d))
+                step_rule=step_rule,
+                values_outside=lambda c, g=grid, d=desc: _values(g, c, cache, evaluate, d),
+                evaluate_points=lambda X, d=desc: evaluate(X, d + " (trial points)"))
         else:
             image = cellmap.dominance_map(grid, cells, F)
         un = unravel(_local_map(cells, image, grid.n_cells), sink=cells.size)

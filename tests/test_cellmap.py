@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from scmpaper.cellmap import (
     descent_map,
@@ -211,8 +212,54 @@ def test_dominance_map_matches_brute_force_choice():
 @pytest.mark.parametrize("kwargs, name", [({"metric": "meters"}, "metric"),
                                           ({"boundary": "wrap"}, "boundary"),
                                           ({"max_step": 0.5}, "max_step"),
+                                          ({"step_rule": "exact"}, "step_rule"),
+                                          ({"step_rule": "trial"}, "evaluate_points"),
                                           ({"backend": "gpu"}, "backend")])
 def test_descent_map_bad_options(kwargs, name):
     cells = GRID.all_cells()
     with pytest.raises(ValueError, match=name):
         descent_map(GRID, cells, quad(GRID.centres(cells)), **kwargs)
+
+
+def test_trial_rule_evaluates_only_trial_points_of_moving_cells():
+    problem = segment_problem()
+    g = CellGrid(problem.bounds, (20, 20))
+    cells = g.all_cells()
+    X = g.centres(cells)
+    F = problem(X)
+    seen = []
+
+    def points(P):
+        seen.append(P)
+        return problem(P)
+
+    image = descent_map(g, cells, F, step_rule="trial", evaluate_points=points)
+    P = np.concatenate(seen)
+    # The first batch is one trial point per moving cell at the largest cell width.
+    dist = cKDTree(X).query(seen[0])[0]
+    assert seen[0].shape[0] <= cells.size and np.all(dist <= np.max(g.widths) + 1e-12)
+    assert np.all((P >= g.lo) & (P <= g.hi))  # projected onto the box
+    assert len(seen) <= 2  # equal widths: steps w and w / 2, then the floor
+    moved = image != cells
+    assert np.all(image >= 0) and moved.sum() > 0.8 * cells.size
+    step = g.multi_index(image[moved]) - g.multi_index(cells[moved])
+    assert np.all(np.abs(step) <= 1)
+
+
+def test_metrics_agree_on_square_cells_and_differ_on_elongated_ones():
+    # With equal widths the Jacobian in cell units is a multiple of the physical one, and the
+    # min-norm point of the hull of scaled gradients is the scaled min-norm point.
+    problem = triangle_problem()
+    g = CellGrid(problem.bounds, (7, 7, 7))
+    cells = g.all_cells()
+    F = problem(g.centres(cells))
+    np.testing.assert_array_equal(descent_map(g, cells, F, metric="physical"),
+                                  descent_map(g, cells, F))
+    g2 = CellGrid(problem.bounds, (4, 12, 7))
+    F2 = problem(g2.centres(g2.all_cells()))
+    a = descent_map(g2, g2.all_cells(), F2, metric="physical")
+    b = descent_map(g2, g2.all_cells(), F2)
+    assert np.any(a != b)
+    for image in (a, b):
+        moved = image != g2.all_cells()
+        assert np.all(pareto_dominates(F2[image[moved]], F2[moved]))

@@ -29,9 +29,7 @@ def objective_sets(draw, max_rows=40):
     if integer:  # few distinct values: ties and duplicates are frequent
         F = draw(arrays(np.int64, (n, k), elements=st.integers(0, 3))).astype(float)
     else:
-        F = draw(
-            arrays(np.float64, (n, k), elements=st.floats(-1e3, 1e3, allow_nan=False))
-        )
+        F = draw(arrays(np.float64, (n, k), elements=st.floats(-1e3, 1e3, allow_nan=False)))
     if n:
         bad = draw(st.lists(st.integers(0, n - 1), max_size=3))
         col = draw(st.integers(0, k - 1))

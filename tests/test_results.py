@@ -16,7 +16,7 @@ def test_round_trip(tmp_path):
     meta, cols, back = load_table(path)
     assert cols == ["a", "b", "c"]
     assert meta["grid"] == [20, 30, 10] and meta["scmpaper_version"] == __version__
-    np.testing.assert_allclose(back, values, rtol=1e-7)
+    np.testing.assert_allclose(back, values, rtol=1e-6)  # 7 significant digits are written
 
 
 def test_interrupted_write_leaves_old_file_intact(tmp_path, monkeypatch):

@@ -127,6 +127,24 @@ def test_known_pareto_sets_and_refinement(mapper, problem, div, factor):
                                                 fine.rounds[0].n_pareto * factor ** len(div)]
 
 
+@pytest.mark.parametrize("problem, div, factor", [(segment_problem(), (40, 40), 3),
+                                                  (triangle_problem(), (16, 16, 16), 3)])
+def test_known_pareto_sets_with_the_groups_trial_step_rule(problem, div, factor):
+    # Trial points off the lattice let cells next to the set move on, so only the cells the
+    # set passes through stay: within one cell diagonal both ways.
+    coarse = solve(problem, problem.bounds, div, step_rule="trial", progress=False)
+    fine = solve(problem, problem.bounds, div, refine=[factor], step_rule="trial",
+                 progress=False)
+    for r in (coarse, fine):
+        d_out, d_cover = hausdorff_parts(problem, r)
+        assert d_out <= r.grid.diagonal and d_cover <= r.grid.diagonal
+    c_out, c_cover = hausdorff_parts(problem, coarse)
+    f_out, f_cover = hausdorff_parts(problem, fine)
+    assert f_out <= 1.5 * c_out / factor and f_cover <= 1.5 * c_cover / factor
+    # Trial points are extra evaluations: more than one per cell in the first round.
+    assert coarse.n_evaluations > np.prod(div)
+
+
 @pytest.mark.parametrize("mapper", MAPS)
 @pytest.mark.parametrize("n_var, div", [(2, (40, 40)), (3, (16, 16, 16))])
 def test_fonseca_fleming_against_brute_force_on_fine_grid(mapper, n_var, div):
@@ -160,13 +178,15 @@ def test_cache_evaluates_each_centre_once():
     assert max(len(x) for x in fun.rows[1:]) <= 97
 
 
-def test_descent_counts_outside_evaluations_after_refinement():
+@pytest.mark.parametrize("step_rule", ["centre", "trial"])
+def test_descent_counts_extra_evaluations(step_rule):
     problem = segment_problem()
     fun = Counting(problem)
-    r = solve(fun, problem.bounds, (20, 20), refine=[3], progress=False)
+    r = solve(fun, problem.bounds, (20, 20), refine=[3], step_rule=step_rule, progress=False)
     r1 = r.rounds[1]
     extra = r1.n_evaluations - (r1.n_cells - r.rounds[0].n_pareto)
     assert extra >= 0 and fun.n_rows == r.n_evaluations
+    assert sum(x.n_evaluations for x in r.rounds) == r.n_evaluations
 
 
 def test_add_neighbours():
@@ -199,9 +219,11 @@ def test_nan_counts_as_infeasible():
     np.testing.assert_array_equal(r.cells, np.flatnonzero(brute_nondominated(F)))
 
 
-def test_all_nan():
-    r = solve(lambda X: np.full((len(X), 2), np.nan), [[0, 1], [0, 1]], (5, 5), progress=False)
-    assert r.n_pareto == 0 and r.n_nan == 25
+@pytest.mark.parametrize("mapper", MAPS)
+def test_all_nan(mapper):
+    r = solve(lambda X: np.full((len(X), 2), np.nan), [[0, 1], [0, 1]], (5, 5), refine=[2],
+              map=mapper, progress=False)
+    assert r.n_pareto == 0 and r.n_nan == 25 and r.rounds[1].n_cells == 0
     assert r.pareto_set.shape == (0, 2) and r.pareto_front.shape == (0, 2)
 
 
@@ -219,6 +241,7 @@ def test_all_nan():
     ({"executor": object()}, "executor"),
     ({"max_step": 0.5}, "max_step"),
     ({"metric": "units"}, "metric"),
+    ({"step_rule": "armijo"}, "step_rule"),
 ])
 def test_bad_input_before_any_evaluation(kwargs, name):
     problem = segment_problem()
