@@ -45,18 +45,25 @@ def sampled_objectives(loops, rows) -> np.ndarray:
     return out
 
 
-def main(n: int = 100_000, n_loop: int = 300) -> None:
+def main(n: int = 100_000, n_loop: int = 200) -> None:
     loops = pid_closed_loop(oscillator(), random_designs(n, seed=1))
     args = (loops.A, loops.B, loops.C, loops.D)
     continuous.step_objectives(*(a[:1000] for a in args), t_final=T_SS)  # warm up
-    times = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        F = continuous.step_objectives(*args, t_final=T_SS)
-        times.append(time.perf_counter() - t0)
-    fast = n / min(times)
-    print(f"step_objectives: {n} designs in {min(times):.3f} s (best of 3, "
-          f"THREADS={continuous.THREADS}) -> {fast:,.0f} designs/s")
+    default_threads = continuous.THREADS
+    rates = {}
+    for threads in sorted({1, default_threads}):
+        continuous.THREADS = threads
+        times, cpu = [], []
+        for _ in range(3):
+            t0, c0 = time.perf_counter(), time.process_time()
+            F = continuous.step_objectives(*args, t_final=T_SS)
+            times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        rates[threads] = n / min(times)
+        print(f"step_objectives, THREADS={threads}: {n} designs in {min(times):.3f} s "
+              f"(best of 3; {min(cpu):.3f} s CPU) -> {rates[threads]:,.0f} designs/s")
+    continuous.THREADS = default_threads
+    fast = max(rates.values())
 
     rows = np.arange(n_loop)
     t0 = time.perf_counter()

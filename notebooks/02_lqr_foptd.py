@@ -105,14 +105,15 @@ periodic = res.rounds[-1].n_candidates
 print(f"periodic cells of the cell map (Pareto candidates before the filter): {periodic}")
 
 # %% [markdown]
-# The 6,000 centres hold exactly as many non-dominated cells as SCM reports, and SCM finds
-# them all with either step rule (notebook 03 explains the rules), so the paper's 1,198 cannot be the non-dominated cells of this grid. Two reasons
-# make many cells periodic here: the peak time of a sampled response is piecewise constant
-# (a multiple of 0.05 s), so its finite-difference gradient is often zero and the descent
-# direction (14) vanishes; and proportional weights give the same gain, so whole rays of
-# cells share one objective vector. Our periodic cells (before the non-dominance filter)
-# number in the thousands — the paper's count lies between the two, which suggests that its
-# filter was not a full non-dominance filter over all candidates.
+# The 6,000 centres hold exactly as many non-dominated cells as SCM reports, and SCM finds them
+# all with either step rule (notebook 03 explains the rules), so the paper's 1,198 cannot be
+# the non-dominated cells of this grid. Two reasons make many cells periodic here: the peak
+# time of a sampled response is piecewise constant (a multiple of 0.05 s), so its
+# finite-difference gradient is often zero and the descent direction (14) vanishes; and proportional
+# weights give the same gain, so whole rays of cells share one objective vector. Our periodic
+# cells (before the non-dominance filter) number in the thousands — the paper's count lies
+# between the two, which suggests that its filter was not a full non-dominance filter over all
+# candidates.
 
 # %% [markdown]
 # ## Fig. 1: the Pareto set in $[Q_1, Q_2, R]$
@@ -140,8 +141,9 @@ plt.show()
 
 # %%
 # NBVAL_IGNORE_OUTPUT
-views.linked_view(problem, res.pareto_set, res.pareto_front, color="t_p",
-                  title="Sect. 4.1: Pareto front (click a point)")
+shown = reproduce.view_subset(res.pareto_front)
+views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="t_p",
+                  selected=0, title="Sect. 4.1: Pareto front (click a point)")
 
 # %% [markdown]
 # ## Fig. 3: the dominant closed-loop poles over the Pareto set

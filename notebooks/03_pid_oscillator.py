@@ -98,7 +98,9 @@ plt.show()
 # %% [markdown]
 # ## Fig. 6: the Pareto front in $[t_p, M_p, e_{IAE}]$
 #
-# Click a point of the interactive view to see that design's step response and control.
+# Click a point of the interactive view to see that design's step response and control. The
+# view shows 6,000 of the Pareto cells (a fixed random subset, the smallest-$e_{IAE}$ design
+# first), so that the rendered page keeps every response smooth within its 5 MB budget.
 
 # %%
 fig = figures.scatter3d(res.pareto_front, problem.objective_names, size=2,
@@ -108,8 +110,9 @@ plt.show()
 
 # %%
 # NBVAL_IGNORE_OUTPUT
-views.linked_view(problem, res.pareto_set, res.pareto_front, color="M_p",
-                  title="Sect. 4.2: Pareto front (click a point)")
+shown = reproduce.view_subset(res.pareto_front, 6000)
+views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="M_p",
+                  selected=0, title="Sect. 4.2: Pareto front (click a point)")
 
 # %% [markdown]
 # ## The fine structure of the front, and where it comes from

@@ -36,6 +36,7 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from math import comb
 from typing import Any, Protocol
 
@@ -45,7 +46,7 @@ from pymoo.core.problem import Problem as _PymooBase
 from ._checks import as_bounds, positive, whole_number
 from .pareto import nondominated
 
-__all__ = ["ALGORITHMS", "History", "PymooProblem", "make_algorithm", "run_moea"]
+__all__ = ["ALGORITHMS", "History", "PymooProblem", "make_algorithm", "run_moea", "run_moea_built"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "moead")
 
@@ -288,3 +289,15 @@ def _population_front(algo: Any, wrapper: PymooProblem) -> tuple[np.ndarray, np.
     F = np.where(np.any(F == wrapper.penalty, axis=1, keepdims=True), np.inf, F)
     keep = nondominated(F)
     return X[keep], F[keep]
+
+
+def run_moea_built(build: Callable[[], _Evaluable], *args: Any, **kwargs: Any
+                   ) -> tuple[np.ndarray, np.ndarray, History]:
+    """:func:`run_moea` on ``build()``: for worker processes, where the problem must not pickle.
+
+    A :class:`scmpaper.problems.PIDProblem` holds a python-control system, which does not
+    pickle; a module-level builder such as :func:`scmpaper.problems.pid_oscillator` does, so
+    ``executor.submit(run_moea_built, pid_oscillator, "nsga2", budget, seed)`` works with a
+    ``ProcessPoolExecutor``.
+    """
+    return run_moea(build(), *args, **kwargs)

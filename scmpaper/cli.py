@@ -10,6 +10,9 @@ references
 reproduce
     Run the paper's examples and write their Pareto sets and fronts to data/
     (:mod:`scmpaper.reproduce`).
+solve
+    Solve a design problem described in a TOML file (:mod:`scmpaper.spec`) and write
+    its Pareto set and front to CSV.
 
 Each command is a function ``_cmd_<name>(args) -> int`` registered in :func:`build_parser`;
 add a command by adding a subparser there.
@@ -69,6 +72,55 @@ def _cmd_references(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_solve(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from . import decision, scm
+    from .results import save_table
+    from .spec import load_spec
+
+    try:
+        spec = load_spec(args.problem)
+    except ValueError as exc:
+        print(f"scmpaper solve: {exc}", file=sys.stderr)
+        return 2
+    p = spec.problem
+    t0 = time.perf_counter()
+    res = scm.solve(p.evaluate, p.bounds, p.divisions, refine=p.refine, map=spec.map,
+                    progress=args.progress)
+    seconds = time.perf_counter() - t0
+    X, F = res.pareto_set, res.pareto_front
+    finite = np.all(np.isfinite(F), axis=1)
+    X, F = X[finite], F[finite]
+    names = list(p.variable_names) + list(p.objective_names)
+    meta = {"problem": p.name, "source": str(args.problem), "controller": p.controller,
+            "bounds": p.bounds.tolist(), "divisions": list(p.divisions),
+            "refine": [list(r) for r in p.refine], "map": spec.map,
+            "objectives": list(p.objective_names), "t_final": p.t_final,
+            "n_pareto": int(X.shape[0]), "n_evaluations": int(res.n_evaluations),
+            "regenerate": f"scmpaper solve {args.problem}"}
+    path = save_table(Path(args.out) / "pareto.csv", names, np.hstack([X, F]), meta)
+    print(f"{p.name}: {X.shape[0]} Pareto cells from {res.n_evaluations} evaluations "
+          f"in {seconds:.1f} s -> {path}")
+    if X.shape[0] == 0:
+        print("no stable design in the Pareto set")
+        return 1
+    for j, name in enumerate(p.objective_names):
+        print(f"  {name:>12s}: {F[:, j].min():.4g} .. {F[:, j].max():.4g}")
+    mask = np.ones(X.shape[0], dtype=bool)
+    if spec.constraints:
+        mask = decision.constraint_mask(F, p.objective_names, spec.constraints)
+        text = ", ".join(f"{n} {op} {v:g}" for n, op, v in spec.constraints)
+        print(f"  {int(mask.sum())} of {X.shape[0]} designs meet {text}")
+    if mask.any():
+        idx = np.flatnonzero(mask)
+        k = idx[decision.knee_point(F[idx])]
+        fmt = lambda ns, vs: ", ".join(f"{n}={v:.4g}" for n, v in zip(ns, vs, strict=True))  # noqa: E731
+        print(f"  knee point: {fmt(p.variable_names, X[k])}\n"
+              f"              {fmt(p.objective_names, F[k])}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one subparser per command."""
     parser = argparse.ArgumentParser(prog="scmpaper", description=__doc__.splitlines()[0])
@@ -96,6 +148,15 @@ def build_parser() -> argparse.ArgumentParser:
                                    "references to notebooks/reference/ (for pytest --nbval).")
     p.add_argument("--only", metavar="PATTERN", help="glob on notebook names, e.g. '03*'")
     p.set_defaults(func=_cmd_references)
+
+    p = sub.add_parser("solve", help="solve a design problem described in a TOML file",
+                       description="Read a problem file (plant, controller, box, grid, "
+                                   "objectives; see scmpaper.spec), solve it with SCM and "
+                                   "write DIR/pareto.csv with the Pareto set and front.")
+    p.add_argument("problem", help="problem file (TOML), e.g. tests/data/dc_motor.toml")
+    p.add_argument("--out", default=".", metavar="DIR", help="output folder (default: .)")
+    p.add_argument("--progress", action="store_true", help="show progress bars")
+    p.set_defaults(func=_cmd_solve)
     return parser
 
 

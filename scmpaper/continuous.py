@@ -66,7 +66,7 @@ _MAX_ITER = 100
 THREADS = min(4, os.cpu_count() or 1)
 _BLOCK = 8192
 
-Evaluator = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+_Evaluator = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 # --------------------------------------------------------------------------- checks
@@ -233,24 +233,27 @@ class _ModalEval:
     """
 
     def __init__(self, lam: np.ndarray, coef: np.ndarray, yss: np.ndarray) -> None:
-        self.lam, self.yss = lam, yss
-        self.c0 = coef
+        self.lam, self.yss, self.q = lam, yss, lam.shape[1]
         self.c1 = coef * lam
-        self.c2 = coef * lam * lam
         self.cm1 = coef / lam
+        with np.errstate(divide="ignore"):
+            # W = coef exp(lambda t) as one exponential; one gather serves lambda and log coef
+            self.pack = np.concatenate([lam, np.log(coef)], axis=1)
 
-    def _exp(self, rows, t):
-        return np.exp(self.lam[rows] * t[:, None])
+    def _terms(self, rows, t):
+        """Modes ``W_j = coef_j exp(lambda_j t)`` (p, q) and the eigenvalues (p, q)."""
+        g = self.pack[rows]
+        lam = g[:, :self.q]
+        return np.exp(lam * t[:, None] + g[:, self.q:]), lam
 
     def y_dy(self, rows, t):
-        E = self._exp(rows, t)
-        y = self.yss[rows] + np.einsum("pj,pj->p", self.c0[rows], E).real
-        return y, np.einsum("pj,pj->p", self.c1[rows], E).real
+        W, lam = self._terms(rows, t)
+        return self.yss[rows] + W.real.sum(axis=1), np.einsum("pj,pj->p", lam, W).real
 
     def dy_d2y(self, rows, t):
-        E = self._exp(rows, t)
-        return (np.einsum("pj,pj->p", self.c1[rows], E).real,
-                np.einsum("pj,pj->p", self.c2[rows], E).real)
+        W, lam = self._terms(rows, t)
+        LW = lam * W
+        return LW.real.sum(axis=1), np.einsum("pj,pj->p", lam, LW).real
 
     def slope_bound(self, rows, t):
         """Bound on ``|y'(tau)|`` for all ``tau >= t`` (every mode decays)."""
@@ -306,7 +309,7 @@ class _ExpmEval:
 
 # ------------------------------------------------------------------ root refinement
 
-def _refine(fun: Evaluator, rows: np.ndarray, a: np.ndarray, b: np.ndarray,
+def _refine(fun: _Evaluator, rows: np.ndarray, a: np.ndarray, b: np.ndarray,
             fa: np.ndarray, fb: np.ndarray, xtol: float) -> np.ndarray:
     """Roots of ``f`` in brackets ``[a, b]`` (sign change), by safeguarded Newton.
 
@@ -586,12 +589,13 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
       a period on ``[0, t_final]``); for defective ``A`` it is the largest ``|y - y_ss|``
       over the last period of the slowest oscillation. The paper's Fig. 8 design,
       with a slow pole near -0.07 and ``t_final = 20``, passes easily (its transient
-      at 20 s is about 4e-4);
+      at 20 s is about 5e-3);
     * numerical failures (eigen-decomposition, overflow): never NaN.
 
     Rows with a nearly defective ``A`` (eigenvector condition number above 1e6) are
     evaluated from the matrix exponential of an augmented matrix instead of the modal
-    form: exact too, but much slower.
+    form: exact too, but much slower. Large batches run in blocks of 8192 rows on
+    ``THREADS`` threads (module attribute; numpy releases the GIL in its loops).
 
     Parameters
     ----------

@@ -112,3 +112,159 @@ def pid_closed_loop(plant: control.StateSpace | control.TransferFunction,
     Ccl = np.zeros((n, s + 1))
     Ccl[:, :s] = C
     return ClosedLoop(A=Acl, B=Bcl, C=Ccl, D=np.zeros(n), Cu=Ku, Du=kp.copy())
+
+
+# ------------------------------------------------------------ controller structures
+
+#: Controller structures of :func:`controller_closed_loop`: design variables and a note.
+STRUCTURES: dict[str, tuple[tuple[str, ...], str]] = {
+    "pid": (("k_p", "k_i", "k_d"),
+            "u = kp e + ki int e - kd y' (derivative on the output, eq. (24)); "
+            "needs relative degree >= 2"),
+    "pid_error": (("k_p", "k_i", "k_d"),
+                  "u = kp e + ki int e + kd e' (derivative on the error, no filter); "
+                  "needs relative degree >= 2; a step gives the impulse kd delta(t) in u"),
+    "pidf": (("k_p", "k_i", "k_d"),
+             "u = kp e + ki int e + kd s / (1 + s / N) e (filtered derivative on the "
+             "error); any strictly proper plant"),
+    "pi": (("k_p", "k_i"), "u = kp e + ki int e; any strictly proper plant"),
+    "pd": (("k_p", "k_d"),
+           "u = kp e - kd y' (derivative on the output); needs relative degree >= 2"),
+}
+
+
+def check_structure(structure: str) -> str:
+    """Return `structure` if it names a controller of :data:`STRUCTURES`, else raise."""
+    if structure not in STRUCTURES:
+        raise ValueError(f"controller structure must be one of {list(STRUCTURES)}; "
+                         f"got {structure!r}")
+    return structure
+
+
+def controller_basis(structure: str, s: np.ndarray, filter_N: float = 10.0) -> np.ndarray:
+    """Frequency-response basis of the controller: ``C(s) = sum_j gains_j basis_j(s)``.
+
+    The loop is broken at the plant input, so the reference path (derivative on
+    the output or on the error) does not matter: ``C(s) = kp + ki / s + kd s`` for
+    "pid" and "pid_error", ``kd s / (1 + s / N)`` for the derivative term of
+    "pidf", ``kp + ki / s`` for "pi" and ``kp + kd s`` for "pd".
+
+    Parameters
+    ----------
+    structure : str
+        A key of :data:`STRUCTURES`.
+    s : ndarray of complex, shape (m,)
+        Points of the complex plane (``j omega``).
+    filter_N : float
+        Derivative filter cut-off N (rad/s) of "pidf".
+
+    Returns
+    -------
+    ndarray of complex, shape (q, m)
+    """
+    check_structure(structure)
+    s = np.asarray(s, dtype=complex)
+    one = np.ones_like(s)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        terms = {"k_p": one, "k_i": 1.0 / s, "k_d": s}
+        if structure == "pidf":
+            terms["k_d"] = s / (1.0 + s / filter_N)
+    return np.stack([terms[v] for v in STRUCTURES[structure][0]])
+
+
+def _relative_degree_two(B: np.ndarray, C: np.ndarray, D: float, structure: str) -> None:
+    if D != 0.0 or abs(C @ B) > 1e-12 * max(1.0, np.abs(C).max() * np.abs(B).max()):
+        raise ValueError(f"plant must have relative degree >= 2 (D = 0 and C B = 0) for "
+                         f"controller {structure!r} (a derivative without a filter); use "
+                         f"'pidf' for a plant of relative degree 1")
+
+
+def controller_closed_loop(plant: control.StateSpace | control.TransferFunction,
+                           gains: np.ndarray, structure: str = "pid", *,
+                           filter_N: float = 10.0) -> ClosedLoop:
+    """Closed loops of `plant` under one of the controller structures of :data:`STRUCTURES`.
+
+    "pid" is :func:`pid_closed_loop` itself (law (24) of the paper). The others
+    add their controller states after the plant state x: the integrator
+    ``z = int (r - y)`` ("pid_error", "pidf", "pi") and the derivative filter
+    state ``xf`` with ``xf' = -N xf + e`` ("pidf", whose derivative term is
+    ``kd N (e - N xf)``).
+
+    For "pid_error" the step reference gives ``u`` the impulse ``kd delta(t)``,
+    which moves the state at once by ``w0 = [kd B, 0]``. The response from that
+    jump plus the step equals, for t > 0, the step response from rest of the
+    loop with ``B' = B + A w0`` and ``Du' = Du + Cu w0`` (because ``w = w' + w0``
+    where ``w'`` solves ``w'' = A w' + B'``), and ``C w0 = kd C B = 0``; the
+    impulse itself is not part of ``u`` in the returned loop.
+
+    Parameters
+    ----------
+    plant : control.StateSpace or control.TransferFunction
+        Continuous-time SISO plant, strictly proper (``D = 0``).
+    gains : ndarray, shape (n, q)
+        Rows of the structure's variables (``[kp, ki, kd]``, ``[kp, ki]`` or ``[kp, kd]``).
+    structure : str
+        A key of :data:`STRUCTURES`.
+    filter_N : float
+        Derivative filter cut-off N > 0 (rad/s) of "pidf".
+
+    Returns
+    -------
+    ClosedLoop
+    """
+    check_structure(structure)
+    if structure == "pid":
+        return pid_closed_loop(plant, gains)
+    A, B, C, D = siso_matrices(plant)
+    names = STRUCTURES[structure][0]
+    gains = np.asarray(gains, dtype=float)
+    if gains.ndim != 2 or gains.shape[1] != len(names):
+        raise ValueError(f"gains must have shape (n, {len(names)}) as rows {list(names)} for "
+                         f"controller {structure!r}; got {gains.shape}")
+    if D != 0.0:
+        raise ValueError("plant must be strictly proper (D = 0)")
+    if structure in ("pid_error", "pd"):
+        _relative_degree_two(B, C, D, structure)
+    N = float(filter_N)
+    if structure == "pidf" and not (np.isfinite(N) and N > 0):
+        raise ValueError(f"filter_N must be finite and > 0; got {filter_N!r}")
+    g = dict(zip(names, gains.T, strict=True))
+    n, s = gains.shape[0], A.shape[0]
+    zero = np.zeros(n)
+    kp, ki, kd = g["k_p"], g.get("k_i", zero), g.get("k_d", zero)
+    # controller states after x: the integrator (not for "pd") and the filter ("pidf")
+    c = {"pd": 0, "pidf": 2}.get(structure, 1)
+    S = s + c
+    # u = Ku w + Du r and the controller rows of the closed loop
+    Ku = np.zeros((n, S))
+    Ku[:, :s] = -kp[:, None] * C
+    Du = kp.copy()
+    Acl = np.zeros((n, S, S))
+    Bcl = np.zeros((n, S))
+    if structure in ("pd", "pid_error"):
+        # kd y' = kd C A x (C B = 0); on the output it is subtracted, on the error too
+        # (e' = -y' for t > 0), the kick at t = 0 being handled below
+        Ku[:, :s] -= kd[:, None] * (C @ A)
+    if c >= 1:
+        Ku[:, s] = ki
+        Acl[:, s, :s] = -C
+        Bcl[:, s] = 1.0
+    if structure == "pidf":
+        # d = kd N (e - N xf), e = r - C x, xf' = e - N xf
+        Ku[:, :s] -= (kd * N)[:, None] * C
+        Ku[:, s + 1] = -kd * N * N
+        Du += kd * N
+        Acl[:, s + 1, :s] = -C
+        Acl[:, s + 1, s + 1] = -N
+        Bcl[:, s + 1] = 1.0
+    Acl[:, :s, :s] += A
+    Acl[:, :s, :] += B[None, :, None] * Ku[:, None, :]
+    Bcl[:, :s] += Du[:, None] * B
+    if structure == "pid_error":
+        w0 = np.zeros((n, S))
+        w0[:, :s] = kd[:, None] * B
+        Bcl = Bcl + np.einsum("nij,nj->ni", Acl, w0)
+        Du = Du + np.einsum("ni,ni->n", Ku, w0)
+    Ccl = np.zeros((n, S))
+    Ccl[:, :s] = C
+    return ClosedLoop(A=Acl, B=Bcl, C=Ccl, D=np.zeros(n), Cu=Ku, Du=Du)

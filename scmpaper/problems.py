@@ -5,15 +5,21 @@ grid and a vectorised ``evaluate``) plus what the views need (``response`` of
 one design and the closed-loop ``poles``). Like a pymoo problem, ``evaluate``
 takes a whole batch of designs, shape (n, q), and returns (n, k).
 
-Two builders cover the paper:
+Two builders cover the paper and other plants:
 
-* :class:`PIDProblem`: PID gains ``[kp, ki, kd]`` of any continuous SISO plant,
-  objectives from the exact closed-form step response;
+* :class:`PIDProblem`: the gains of a PID-type controller (structures of
+  :data:`scmpaper.controllers.STRUCTURES`) for any strictly proper continuous SISO
+  plant, optionally with an input delay (CTA states for the time domain, the exact
+  ``exp(-j omega tau)`` for the frequency domain); :func:`pid_problem` fills in the names;
 * :class:`LQRDelayProblem`: LQR weights ``[Q1, Q2, R]`` of a plant with an input
   delay that is a whole number of samples, digital control, objectives from
   the sampled step response.
 
-:func:`pid_oscillator` and :func:`lqr_foptd` return the paper's two instances.
+Both take their objectives by name from :mod:`scmpaper.objectives` (``objective_names``,
+any two or more; default ``("t_p", "M_p", "e_IAE")`` as in MOP (15)).
+:func:`pid_oscillator` and :func:`lqr_foptd` return the paper's two instances; with the
+default objectives their values are exactly those of
+:func:`scmpaper.continuous.step_objectives` and :func:`scmpaper.digital.step_objectives`.
 """
 
 from __future__ import annotations
@@ -25,11 +31,20 @@ import control
 import numpy as np
 
 from . import continuous, digital, lqr
+from . import objectives as obj
 from ._checks import as_bounds, as_designs, positive, whole_number
-from .controllers import ClosedLoop, pid_closed_loop
+from .controllers import (
+    STRUCTURES,
+    ClosedLoop,
+    check_structure,
+    controller_basis,
+    controller_closed_loop,
+    siso_matrices,
+)
+from .delay import cta_input_delay_matrices
 from .plants import DelayedPlant, foptd, oscillator
 
-OBJECTIVES = ("t_p", "M_p", "e_IAE")
+OBJECTIVES = obj.DEFAULT
 
 
 class StepResponse(NamedTuple):
@@ -74,6 +89,8 @@ class Problem:
             raise ValueError(f"divisions must have {q} entries to match bounds; "
                              f"got {len(self.divisions)}")
         self.divisions = tuple(whole_number(d, "divisions") for d in self.divisions)
+        self.objective_names = obj.check_objectives(self.objective_names,
+                                                    name="objective_names")
 
     @property
     def n_var(self) -> int:
@@ -91,7 +108,7 @@ class Problem:
         X = as_designs(X, self.n_var)
         if X.shape[0] == 0:
             return np.empty((0, self.n_obj))
-        return self._objectives(self.closed_loop(X))
+        return self._objectives(self.closed_loop(X), X)
 
     def poles(self, X: np.ndarray) -> np.ndarray:
         """Closed-loop poles of a batch of designs, shape (n, s)."""
@@ -104,38 +121,144 @@ class Problem:
 
 @dataclass
 class PIDProblem(Problem):
-    """PID gains ``[kp, ki, kd]`` of a continuous SISO plant under law (24).
+    """Gains of a PID-type controller for a continuous SISO plant, optionally delayed.
 
-    Objectives ``[t_p, M_p, e_IAE]`` of the unit step response on
-    ``[0, t_final]``, computed from the closed-form response (exact peak and
-    exact integral); see :func:`scmpaper.continuous.step_objectives`.
+    The design variables are those of the controller structure
+    (:data:`scmpaper.controllers.STRUCTURES`): ``[kp, ki, kd]`` for "pid" (law (24),
+    the default), "pid_error" and "pidf", ``[kp, ki]`` for "pi", ``[kp, kd]`` for "pd".
+    The objectives are any of :data:`scmpaper.objectives.REGISTRY` of the unit step
+    response on ``[0, t_final]`` and of the loop ``L = C P e^{-s delay}``; t_p, M_p and
+    e_IAE come from the closed-form response (exact peak and exact integral, see
+    :func:`scmpaper.continuous.step_objectives`).
+
+    Attributes
+    ----------
+    plant : control.StateSpace or control.TransferFunction
+        Strictly proper continuous SISO plant (without the delay).
+    t_final : float
+        Horizon ``T_ss`` of the step response (s).
+    controller : str
+        Controller structure (default "pid", eq. (24)).
+    delay : float
+        Input delay tau >= 0 (s). The time-domain objectives and the poles use the CTA
+        (4)-(5) of the delay with ``cta_order`` nodes of scheme ``cta_scheme``
+        (:func:`scmpaper.delay.cta_input_delay_matrices`); the frequency-domain ones
+        use ``exp(-j omega tau)`` exactly.
+    filter_N : float
+        Derivative filter cut-off N (rad/s) of "pidf".
+    n_samples : int
+        Samples of the dense response for the sampled objectives (ISE, ITAE, t_r, t_s,
+        u_max), see :mod:`scmpaper.objectives`.
+    frequencies : tuple (w_lo, w_hi, per_decade), optional
+        Frequency grid of the margins; default from the plant's poles and zeros.
     """
 
     plant: control.StateSpace | control.TransferFunction | None = None
     t_final: float = 20.0
+    controller: str = "pid"
+    delay: float = 0.0
+    filter_N: float = 10.0
+    cta_order: int = 16
+    cta_scheme: str = "chebyshev"
+    n_samples: int = 2001
+    frequencies: tuple[float, float, int] | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.n_var != 3:
-            raise ValueError(f"bounds must have 3 rows [kp, ki, kd]; got {self.n_var}")
+        check_structure(self.controller)
+        names = STRUCTURES[self.controller][0]
+        if self.n_var != len(names):
+            raise ValueError(f"bounds must have {len(names)} rows {list(names)} for controller "
+                             f"{self.controller!r}; got {self.n_var}")
         if self.plant is None:
             raise ValueError("plant must be given")
         self.t_final = positive(self.t_final, "t_final")
-        pid_closed_loop(self.plant, np.zeros((0, 3)))  # validates the plant now
+        self.delay = positive(self.delay, "delay", allow_zero=True)
+        self.filter_N = positive(self.filter_N, "filter_N")
+        self.n_samples = whole_number(self.n_samples, "n_samples", minimum=3)
+        if "u_max" in self.objective_names and self.controller == "pid_error":
+            raise ValueError("objective_names: u_max is infinite for controller 'pid_error' "
+                             "(a step on an unfiltered derivative of the error is an "
+                             "impulse); use 'pidf' or 'pid'")
+        self._A, self._B, self._C, self._D = siso_matrices(self.plant)
+        if self.delay > 0:
+            whole_number(self.cta_order, "cta_order")
+            Abar, Bbar, _ = cta_input_delay_matrices(
+                self._A, self._B, self.delay, self.cta_order, scheme=self.cta_scheme)
+            Cbar = np.zeros(Abar.shape[0])
+            Cbar[:self._A.shape[0]] = self._C
+            self._loop_plant = control.ss(Abar, Bbar, Cbar[None], self._D)
+        else:
+            self._loop_plant = self.plant
+        self.omega = obj.log_grid(*self._frequency_range())
+        # validates the plant against the structure now
+        controller_closed_loop(self._loop_plant, np.zeros((0, self.n_var)), self.controller,
+                               filter_N=self.filter_N)
+
+    def _frequency_range(self) -> tuple[float, float, int]:
+        if self.frequencies is not None:
+            lo, hi, per = self.frequencies
+            return float(lo), float(hi), whole_number(per, "frequencies[2]")
+        mags = np.abs(np.concatenate([np.linalg.eigvals(self._A),
+                                      np.atleast_1d(control.zeros(control.ss(
+                                          self._A, self._B[:, None], self._C[None],
+                                          self._D)))]))
+        mags = list(mags[mags > 1e-12]) + [1.0 / self.t_final]
+        if self.controller == "pidf":
+            mags.append(self.filter_N)
+        if self.delay > 0:
+            mags.append(1.0 / self.delay)
+        return 1e-2 * min(mags), 1e3 * max(mags), 60
 
     def closed_loop(self, X: np.ndarray) -> ClosedLoop:
-        return pid_closed_loop(self.plant, X)
+        return controller_closed_loop(self._loop_plant, X, self.controller,
+                                      filter_N=self.filter_N)
 
-    def _objectives(self, loops: ClosedLoop) -> np.ndarray:
-        return continuous.step_objectives(loops.A, loops.B, loops.C, loops.D,
-                                          t_final=self.t_final)
+    def _objectives(self, loops: ClosedLoop, X: np.ndarray) -> np.ndarray:
+        names = self.objective_names
+        if names == OBJECTIVES:  # the paper's MOP (15): straight from the exact routine
+            return continuous.step_objectives(loops.A, loops.B, loops.C, loops.D,
+                                              t_final=self.t_final)
+        parts = obj.continuous_time_objectives(loops, names, t_final=self.t_final,
+                                               n_samples=self.n_samples)
+        if any(obj.REGISTRY[nm].domain == "frequency" for nm in names):
+            stable = obj.continuous_stable(loops.A)
+            lam = np.linalg.eigvals(loops.A)
+            parts.update(obj.frequency_objectives(
+                lambda rows, w: self.loop_response(X[rows], w, pointwise=True),
+                lambda w: self.loop_response(X, w), names, stable, self.omega,
+                np.abs(lam.imag)))
+        return obj._assemble(X.shape[0], names, parts)
+
+    def plant_response(self, omega: np.ndarray) -> np.ndarray:
+        """Frequency response ``P(j omega)`` of the plant with its delay, shape (m,)."""
+        w = np.asarray(omega, dtype=float)
+        s = 1j * w
+        M = s[:, None, None] * np.eye(self._A.shape[0]) - self._A
+        x = np.linalg.solve(M, np.broadcast_to(self._B.astype(complex), (w.size,) +
+                                               self._B.shape)[:, :, None])[:, :, 0]
+        return (x @ self._C + self._D) * np.exp(-s * self.delay)
+
+    def loop_response(self, X: np.ndarray, omega: np.ndarray, *,
+                      pointwise: bool = False) -> np.ndarray:
+        """Loop transfer ``L(j omega) = C(j omega) P(j omega) e^{-j omega tau}``.
+
+        With ``pointwise=False`` every design on every frequency, shape (n, m); with
+        ``pointwise=True`` design ``X[i]`` at ``omega[i]``, shape (n,).
+        """
+        w = np.asarray(omega, dtype=float)
+        basis = controller_basis(self.controller, 1j * w, self.filter_N)  # (q, m)
+        P = self.plant_response(w)
+        if pointwise:
+            return np.einsum("nq,qn->n", X, basis) * P
+        return (X @ basis) * P[None, :]
 
     def responses(self, X: np.ndarray, n_points: int = 2001) -> StepResponse:
         """Closed-form step responses of a batch of designs on ``[0, t_final]``.
 
         Returns a StepResponse whose ``y`` and ``u`` have shape (n, n_points).
         """
-        loops = self.closed_loop(as_designs(X, 3))
+        loops = self.closed_loop(as_designs(X, self.n_var))
         t = np.linspace(0.0, self.t_final, n_points)
         y = continuous.step_response(loops.A, loops.B, loops.C, loops.D, t)
         u = continuous.step_response(loops.A, loops.B, loops.Cu, loops.Du, t)
@@ -143,7 +266,7 @@ class PIDProblem(Problem):
 
     def response(self, x: np.ndarray, n_points: int = 2001) -> StepResponse:
         """Closed-form step response of design x on ``[0, t_final]``."""
-        t, y, u = self.responses(as_designs(x, 3)[:1], n_points)
+        t, y, u = self.responses(as_designs(x, self.n_var)[:1], n_points)
         return StepResponse(t, y[0], u[0])
 
 
@@ -183,6 +306,8 @@ class LQRDelayProblem(Problem):
             Phi, Gam[:, :1], Gam[:, 1:], self.n_delay)
         self.Cz = np.zeros(self.Az.shape[0])
         self.Cz[:s] = self.plant.C[0]
+        # frequencies of the margins: up to just below the Nyquist frequency pi / dt
+        self.omega = obj.log_grid(1e-2 / self.t_final, np.pi / self.dt * (1 - 1e-9), 60)
 
     def gains(self, X: np.ndarray) -> np.ndarray:
         """LQR gains ``K = [k_x, k_1, ..., k_N]`` of a batch of weights, shape (n, s + N)."""
@@ -204,9 +329,37 @@ class LQRDelayProblem(Problem):
         C = np.broadcast_to(self.Cz, (n, self.Cz.size)).copy()
         return ClosedLoop(A=A, B=B, C=C, D=np.zeros(n), Cu=-K, Du=np.zeros(n), dt=self.dt)
 
-    def _objectives(self, loops: ClosedLoop) -> np.ndarray:
-        return digital.step_objectives(loops.A, loops.B, loops.C, dt=self.dt,
-                                       n_steps=self.n_steps)
+    def _objectives(self, loops: ClosedLoop, X: np.ndarray) -> np.ndarray:
+        names = self.objective_names
+        if names == OBJECTIVES:  # the paper's MOP (15): straight from the sampled routine
+            return digital.step_objectives(loops.A, loops.B, loops.C, dt=self.dt,
+                                           n_steps=self.n_steps)
+        parts = obj.discrete_time_objectives(loops, names, dt=self.dt, n_steps=self.n_steps)
+        if any(obj.REGISTRY[nm].domain == "frequency" for nm in names):
+            K = -loops.Cu
+            lam = np.linalg.eigvals(loops.A)
+            stable = np.abs(lam).max(axis=1) < 1.0 - digital.STABILITY_TOL
+            parts.update(obj.frequency_objectives(
+                lambda rows, w: np.einsum("ps,ps->p", K[rows], self._loop_basis(w)),
+                lambda w: K @ self._loop_basis(w).T, names, stable, self.omega,
+                np.abs(np.angle(lam)) / self.dt))
+        return obj._assemble(X.shape[0], names, parts)
+
+    def _loop_basis(self, omega: np.ndarray) -> np.ndarray:
+        """``(z I - Az)^{-1} Bz`` at ``z = exp(j omega dt)``, shape (m, S).
+
+        The loop broken at the plant input is ``L(z) = K (z I - Az)^{-1} Bz``: the delay
+        is the exact shift register (19)-(20), so the margins include it exactly.
+        """
+        z = np.exp(1j * np.asarray(omega, dtype=float) * self.dt)
+        S = self.Az.shape[0]
+        M = z[:, None, None] * np.eye(S) - self.Az
+        rhs = np.broadcast_to(self.Bz[:, 0].astype(complex), (z.size, S))[:, :, None]
+        return np.linalg.solve(M, rhs)[:, :, 0]
+
+    def loop_response(self, X: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Loop transfer ``L(e^{j omega dt})`` of a batch of weights, shape (n, m)."""
+        return self.gains(X) @ self._loop_basis(omega).T
 
     def responses(self, X: np.ndarray) -> StepResponse:
         """Sampled step responses of a batch of designs: ``t = k dt``, k = 0..n_steps.
@@ -224,27 +377,63 @@ class LQRDelayProblem(Problem):
         return StepResponse(t, y[0], u[0])
 
 
-def pid_oscillator(omega_n: float = 5.0, zeta: float = 0.01, t_final: float = 20.0) -> PIDProblem:
-    """The PID-gain MOP of Sect. 4.2: oscillator (23), law (24), box (25), grid 30 x 18 x 8."""
+def pid_problem(plant: control.StateSpace | control.TransferFunction,
+                bounds: np.ndarray, divisions: tuple[int, ...], *,
+                controller: str = "pid", objectives: tuple[str, ...] = OBJECTIVES,
+                refine: tuple[tuple[int, ...], ...] = (), t_final: float = 20.0,
+                delay: float = 0.0, name: str | None = None, **options) -> PIDProblem:
+    """A :class:`PIDProblem` with the variable names of its controller structure.
+
+    Parameters
+    ----------
+    plant : control.StateSpace or control.TransferFunction
+        Strictly proper continuous SISO plant (without its delay).
+    bounds : array_like, shape (q, 2)
+        Box of the controller's variables (``STRUCTURES[controller][0]``).
+    divisions : tuple of int
+        Cells per variable of the first grid.
+    controller : str
+        A key of :data:`scmpaper.controllers.STRUCTURES`.
+    objectives : tuple of str
+        Two or more names of :data:`scmpaper.objectives.REGISTRY`.
+    refine, t_final, delay
+        See :class:`PIDProblem`.
+    name : str, optional
+        Title (default from the controller).
+    **options
+        Further fields of :class:`PIDProblem` (``filter_N``, ``cta_order``,
+        ``cta_scheme``, ``n_samples``, ``frequencies``).
+    """
+    check_structure(controller)
     return PIDProblem(
-        name="PID gains, second order oscillator (Sect. 4.2)",
-        variable_names=("k_p", "k_i", "k_d"),
-        bounds=np.array([[10.0, 50.0], [1.0, 30.0], [1.0, 2.0]]),
-        divisions=(30, 18, 8),
-        refine=((7, 7, 7),),
-        plant=oscillator(omega_n, zeta),
-        t_final=t_final,
-    )
+        name=name or f"{controller} controller",
+        variable_names=STRUCTURES[controller][0],
+        bounds=np.asarray(bounds, dtype=float),
+        divisions=tuple(divisions),
+        refine=tuple(tuple(r) for r in refine),
+        objective_names=tuple(objectives),
+        plant=plant, t_final=t_final, controller=controller, delay=delay, **options)
+
+
+def pid_oscillator(omega_n: float = 5.0, zeta: float = 0.01, t_final: float = 20.0, *,
+                   objectives: tuple[str, ...] = OBJECTIVES) -> PIDProblem:
+    """The PID-gain MOP of Sect. 4.2: oscillator (23), law (24), box (25), grid 30 x 18 x 8."""
+    return pid_problem(
+        oscillator(omega_n, zeta), np.array([[10.0, 50.0], [1.0, 30.0], [1.0, 2.0]]),
+        (30, 18, 8), controller="pid", objectives=objectives, refine=((7, 7, 7),),
+        t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)")
 
 
 def lqr_foptd(K: float = 1.0, T: float = 1.0, tau: float = 0.5, dt: float = 0.05,
-              t_final: float = 5.0) -> LQRDelayProblem:
+              t_final: float = 5.0, *,
+              objectives: tuple[str, ...] = OBJECTIVES) -> LQRDelayProblem:
     """The LQR-weight MOP of Sect. 4.1: FOPTD plant (17)-(18), box (22), grid 20 x 30 x 10."""
     return LQRDelayProblem(
         name="LQR weights, first order plant with delay (Sect. 4.1)",
         variable_names=("Q_1", "Q_2", "R"),
         bounds=np.array([[1.0, 3.0], [200.0, 500.0], [0.011, 0.0134]]),
         divisions=(20, 30, 10),
+        objective_names=tuple(objectives),
         plant=foptd(K, T, tau),
         dt=dt,
         t_final=t_final,
@@ -252,4 +441,4 @@ def lqr_foptd(K: float = 1.0, T: float = 1.0, tau: float = 0.5, dt: float = 0.05
 
 
 __all__ = ["OBJECTIVES", "LQRDelayProblem", "PIDProblem", "Problem", "StepResponse",
-           "lqr_foptd", "pid_oscillator"]
+           "lqr_foptd", "pid_oscillator", "pid_problem"]

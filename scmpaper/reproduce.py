@@ -361,3 +361,20 @@ def strand_examples(front: np.ndarray, X: np.ndarray, faces: np.ndarray,
 def missed(run: Run, truth: groundtruth.GroundTruth) -> np.ndarray:
     """Rows of ``truth.front`` whose cells `run` did not find."""
     return np.flatnonzero(~np.isin(truth.cells, run.result.cells))
+
+
+def view_subset(front: np.ndarray, n_max: int = 6000, seed: int = 0) -> np.ndarray:
+    """Rows of `front` to show in a linked view: all if at most `n_max`, else a fixed
+    random subset of `n_max`. The design with the smallest last objective comes first.
+
+    A rendered view stores a response per shown design within a 5 MB budget, so fewer
+    designs keep more samples per response.
+    """
+    n = front.shape[0]
+    best = int(np.argmin(front[:, -1]))
+    if n <= n_max:
+        rest = np.delete(np.arange(n), best)
+    else:
+        rng = np.random.default_rng(seed)
+        rest = np.sort(rng.choice(np.delete(np.arange(n), best), n_max - 1, replace=False))
+    return np.concatenate([[best], rest])

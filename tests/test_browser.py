@@ -41,30 +41,21 @@ class PageUnderTest:
     m_tol: float
 
 
-def _second_order_peak(X):
-    """Exact t_p and M_p of the demo notebook's designs (omega_n, zeta, K)."""
-    w, z, k = np.atleast_2d(X).T
-    tp = np.pi / (w * np.sqrt(1 - z**2))
-    mp = np.maximum(0.0, k * (1 + np.exp(-np.pi * z / np.sqrt(1 - z**2))) - 1)
-    return np.column_stack([tp, mp])
-
-
 @pytest.fixture(scope="module")
 def page_under_test(tmp_path_factory) -> PageUnderTest:
-    """Render the notebook under test; point this at notebooks/03_pid_oscillator.py later:
+    """The rendered page of Sect. 4.2 (notebooks/03_pid_oscillator.py), from disk.
 
-    ``render_site(ROOT / "notebooks", out, only="03_pid_oscillator")`` and
-    ``evaluate=scmpaper.problems.pid_oscillator().evaluate, t_tol=0.011`` (its
-    response is sampled every 0.01 s).
+    Its responses are sampled every 0.01 s (2001 points over T_ss = 20 s), so the drawn
+    peak time may be one sample from t_p; M_p comes from the stored peak sample.
     """
+    from scmpaper.problems import pid_oscillator
     from scmpaper.render import render_site
 
     out = tmp_path_factory.mktemp("site")
-    pages = render_site(ROOT / "tests" / "data", out, only="demo_linked_view",
+    pages = render_site(ROOT / "notebooks", out, only="03_pid_oscillator",
                         progress=lambda s: None)
     assert not pages[0].error, pages[0].error
-    # the demo's responses are sampled every 10 / 4000 s
-    return PageUnderTest(pages[0].html, _second_order_peak, t_tol=0.0026, m_tol=1e-4)
+    return PageUnderTest(pages[0].html, pid_oscillator().evaluate, t_tol=0.011, m_tol=2e-3)
 
 
 # Screen position (CSS px) of every point of the first linked view's scatter, projected

@@ -102,7 +102,7 @@ def test_fig8_against_scipy_quad_and_optimize():
 
     # t_p: maximise y near the best point of a fine grid
     grid = np.linspace(0.0, T_SS, 4001)
-    yg = expm_output(A, B, C, D, grid)
+    yg = expm_grid_output(loop.A, loop.B, loop.C, loop.D, grid[1], grid.size)[0]
     k = int(np.argmax(yg))
     res = scipy.optimize.minimize_scalar(lambda t: -y(t), bounds=(grid[k - 1], grid[k + 1]),
                                          method="bounded", options={"xatol": 1e-10})

@@ -1,0 +1,347 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Beyond the paper: SCM against NSGA-II and MOEA/D at equal cost
+#
+# The paper (Hernández et al. 2013) shows what the simple cell mapping (SCM) method finds, but
+# compares it with nothing. The usual tool for a three-objective design problem is an
+# evolutionary algorithm, so here both paper examples are solved again with pymoo's **NSGA-II**
+# and **MOEA/D** (its batched variant), each given **exactly as many objective evaluations as
+# SCM used**, over 10 seeds. Both are measured against a brute-force reference front: every
+# centre of a fine grid evaluated and filtered for non-dominance
+# (`scmpaper.groundtruth.brute_force`).
+#
+# *Quality indicators.* Objectives are normalised by the ideal and nadir points of the reference
+# front (0 and 1 on every axis). We report the hypervolume (HV) with the reference point
+# $(1.1, 1.1, 1.1)$ as a ratio to the reference front's own HV, and IGD+ (the mean distance from
+# each reference point to the region dominated by the approximation; 0 when the approximation
+# dominates the whole reference front). A ratio above 1 means designs better than every grid
+# centre were found, which a continuous optimiser can do and a grid method cannot.
+#
+# *What each method returns.* SCM: the Pareto cells of its final grid. The MOEAs: the
+# non-dominated designs among *all* the designs they evaluated (an external archive, free in
+# evaluations), see `scmpaper.baseline.run_moea`.
+
+# %%
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+
+import matplotlib.pyplot as plt
+import moocore
+import numpy as np
+
+from scmpaper import baseline, groundtruth, indicators, reproduce
+from scmpaper.problems import lqr_foptd, pid_oscillator
+
+SEEDS = range(10)
+ALGORITHMS = {"nsga2": "NSGA-II", "moead": "MOEA/D"}
+POP_SIZE = 100            # NSGA-II population; MOEA/D: 91 Das-Dennis directions (12 partitions)
+REF_POINT = np.full(3, 1.1)
+GRID_41 = (40, 60, 20)    # reference grid for Sect. 4.1: the paper's 20 x 30 x 10, 2x finer
+lqr, pid = lqr_foptd(), pid_oscillator()
+print("Sect. 4.1 reference grid:", " x ".join(map(str, GRID_41)))
+
+# %% [markdown]
+# ## The SCM runs and their budgets
+#
+# Sect. 4.1 uses the paper's 20 × 30 × 10 grid without refinement. Sect. 4.2 uses the first grid
+# 30 × 18 × 8 and one 7 × 7 × 7 refinement; its first round alone is the same run without the
+# refinement, so quality "after the first round" comes from that run.
+
+# %%
+scm41 = reproduce.sect41()
+scm42_first = reproduce.sect42(refine=())
+scm42 = reproduce.sect42()
+budget41 = scm41.result.n_evaluations
+budget42_first = scm42_first.result.n_evaluations
+budget42 = scm42.result.n_evaluations
+for name, run in (("Sect. 4.1", scm41), ("Sect. 4.2, first round", scm42_first),
+                  ("Sect. 4.2, refined", scm42)):
+    print(f"{name:24s} evaluations {run.result.n_evaluations:7d}   "
+          f"Pareto cells {run.result.n_pareto:6d}")
+
+# %% [markdown]
+# ## The evolutionary runs
+#
+# Every run has an explicit seed, so the notebook is deterministic. Ten seeds per algorithm run
+# at SCM's budget of Sect. 4.1 and at the budget of SCM's first round on Sect. 4.2. At the full
+# budget of the refined Sect. 4.2 run (157,011 evaluations) one pymoo run costs about 30 s on
+# this machine — pymoo's bookkeeping costs about 0.15 ms per evaluated design, ten times the
+# objective itself — so that comparison uses **one seed per algorithm** (ten would take about
+# ten minutes; set `FULL_SEEDS = range(10)` to run them). The runs go to two worker processes
+# (each builds its problem: a python-control system does not pickle), and the brute-force
+# references are computed meanwhile.
+
+# %%
+FULL_SEEDS = range(1)
+jobs = {}
+pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn"))
+
+
+def submit(key, build, alg, budget, seed, n_history):
+    jobs[key, alg, seed] = pool.submit(baseline.run_moea_built, build, alg, budget, seed,
+                                       pop_size=POP_SIZE, n_history=n_history)
+
+
+for alg in ALGORITHMS:  # longest first
+    for s in FULL_SEEDS:
+        submit("42full", pid_oscillator, alg, budget42, s, 5)
+for alg in ALGORITHMS:
+    for s in SEEDS:
+        submit("42first", pid_oscillator, alg, budget42_first, s, 6)
+        submit("41", lqr_foptd, alg, budget41, s, 6)
+
+truth41 = groundtruth.brute_force(lqr.evaluate, lqr.bounds, GRID_41)
+fine42 = scm42.result.grid.divisions.tolist()
+truth42 = groundtruth.brute_force(pid.evaluate, pid.bounds, fine42)
+for name, t in (("Sect. 4.1", truth41), ("Sect. 4.2", truth42)):
+    print(f"{name}: reference grid {' x '.join(map(str, t.grid.divisions))}, "
+          f"{t.n_evaluations} evaluations, {t.front.shape[0]} non-dominated centres, "
+          f"{t.n_infinite} non-finite")
+
+# %%
+# NBVAL_IGNORE_OUTPUT
+print(f"brute force: Sect. 4.1 {truth41.seconds:.1f} s, Sect. 4.2 {truth42.seconds:.1f} s")
+print(f"SCM: Sect. 4.1 {scm41.seconds:.2f} s, Sect. 4.2 {scm42.seconds:.2f} s")
+
+# %%
+runs = {key: fut.result() for key, fut in jobs.items()}  # (X, F, history) per job
+pool.shutdown()
+print(len(runs), "evolutionary runs done")
+
+# %% [markdown]
+# ## Indicators
+#
+# The HV is computed with `moocore` (exact, the library pymoo itself calls; it agrees with
+# `scmpaper.indicators.hypervolume`, see `tests/test_baseline.py`), IGD+ with `moocore` too —
+# both in C, which matters for fronts of tens of thousands of points.
+
+
+# %%
+class Reference:
+    """A reference front with its normalisation and hypervolume."""
+
+    def __init__(self, truth):
+        self.ideal, self.nadir = truth.front.min(axis=0), truth.front.max(axis=0)
+        self.front = self.scale(truth.front)
+        self.hv = moocore.hypervolume(self.front, ref=REF_POINT)
+
+    def scale(self, F):
+        return indicators.normalise(F, self.ideal, self.nadir)
+
+    def quality(self, F):
+        """(HV ratio, IGD+) of a front in the normalised objectives."""
+        A = self.scale(F[np.all(np.isfinite(F), axis=1)])
+        return (moocore.hypervolume(A, ref=REF_POINT) / self.hv,
+                moocore.igd_plus(A, ref=self.front))
+
+
+ref41, ref42 = Reference(truth41), Reference(truth42)
+refs = {"41": ref41, "42first": ref42, "42full": ref42}
+# (HV ratio, IGD+) at every checkpoint of every run, computed once; the last checkpoint is the
+# run's final front.
+quality = {key: np.array([refs[key[0]].quality(F) for _, F in hist])
+           for key, (_, _, hist) in runs.items()}
+for name, r in (("Sect. 4.1", ref41), ("Sect. 4.2", ref42)):
+    print(f"{name}: ideal {np.round(r.ideal, 4).tolist()}  nadir {np.round(r.nadir, 4).tolist()}"
+          f"  HV of the reference front {r.hv:.5f}")
+
+# %% [markdown]
+# In Sect. 4.2 the nadir's $t_p = 20$ s is $T_{ss}$ itself: a few reference designs respond so
+# slowly that their peak is the end of the window, and no other design beats them in $M_p$ and
+# $e_{IAE}$ at once. Normalising by that nadir squeezes 95 % of the front into the lowest 1 %
+# of the $t_p$ axis, so the indicators there weigh $M_p$ and $e_{IAE}$ mostly; the zoomed
+# projections below show the $t_p$ structure instead.
+
+
+# %%
+def summary(values):
+    """Median and interquartile range of a list of numbers."""
+    q1, med, q3 = np.percentile(values, [25, 50, 75])
+    return med, q3 - q1
+
+
+def table(ref, scm_rows, key):
+    """Rows (method, evaluations, front size, HV ratio, IGD+) as text, MOEAs as median [IQR]."""
+    lines = [f"{'method':22s} {'evals':>7s} {'points':>7s}  {'HV / HV_ref':>20s}  "
+             f"{'IGD+':>22s}"]
+    for name, res in scm_rows:
+        hv, igd = ref.quality(res.pareto_front)
+        lines.append(f"{name:22s} {res.n_evaluations:7d} {res.n_pareto:7d}  {hv:20.5f}  "
+                     f"{igd:22.3e}")
+    for alg, label in ALGORITHMS.items():
+        keys = [k for k in runs if k[0] == key and k[1] == alg]
+        q = np.array([quality[k][-1] for k in keys])
+        n_pts = np.median([runs[k][1].shape[0] for k in keys])
+        n_eval = runs[keys[0]][2][-1][0]
+        (hv_m, hv_i), (ig_m, ig_i) = summary(q[:, 0]), summary(q[:, 1])
+        name = f"{label} ({len(keys)} seed{'s' if len(keys) > 1 else ''})"
+        if len(keys) > 1:
+            lines.append(f"{name:22s} {n_eval:7d} {n_pts:7.0f}  {hv_m:9.5f} [{hv_i:8.5f}]  "
+                         f"{ig_m:10.3e} [{ig_i:9.2e}]")
+        else:
+            lines.append(f"{name:22s} {n_eval:7d} {n_pts:7.0f}  {hv_m:20.5f}  {ig_m:22.3e}")
+    return "\n".join(lines)
+
+
+# %% [markdown]
+# ## Sect. 4.1: LQR weights, first order plant with delay
+#
+# Median [IQR] over the seeds for the MOEAs.
+
+# %%
+print(table(ref41, [("SCM 20x30x10", scm41.result)], "41"))
+
+# %% [markdown]
+# ## Sect. 4.2: PID gains, second order oscillator
+#
+# At the budget of SCM's first round (4,320 evaluations) and at the full budget of the refined
+# run. Since the reference grid *is* SCM's final grid here, the SCM cells can also be compared
+# with the reference cells one by one.
+
+# %%
+print("at the budget of SCM's first round")
+print(table(ref42, [("SCM 30x18x8", scm42_first.result)], "42first"))
+print("\nat the budget of the refined SCM run")
+print(table(ref42, [("SCM + 7x7x7", scm42.result)], "42full"))
+cmp = groundtruth.compare(scm42.result.cells, scm42.result.pareto_front, truth42)
+print(f"\nSCM refined vs the reference cells: recall {cmp['recall']:.4f}, "
+      f"precision {cmp['precision']:.4f}")
+
+# %% [markdown]
+# ## Quality against evaluations
+#
+# For the MOEAs, the archive's quality at checkpoints of each run (median and IQR band over the
+# seeds; a single line for the one-seed full-budget runs); for SCM, after the first round and
+# after the refinement.
+
+
+# %%
+def curves(key):
+    """Per algorithm: evaluations (c,), HV ratios and IGD+ (seeds, c)."""
+    out = {}
+    for alg in ALGORITHMS:
+        keys = [k for k in runs if k[0] == key and k[1] == alg]
+        n = np.array([c for c, _ in runs[keys[0]][2]])
+        q = np.array([quality[k] for k in keys])
+        out[alg] = n, q[:, :, 0], q[:, :, 1]
+    return out
+
+
+def plot_quality(ax_hv, ax_igd, series, title):
+    """Median line and IQR band of each series (name, colour, style) -> (n, HV, IGD+)."""
+    for (label, color, style), (n, hv, igd) in series.items():
+        for ax, vals in ((ax_hv, hv), (ax_igd, igd)):
+            q1, med, q3 = np.percentile(vals, [25, 50, 75], axis=0)
+            ax.plot(n, med, style, color=color, marker=".", label=label)
+            if vals.shape[0] > 1:
+                ax.fill_between(n, q1, q3, color=color, alpha=0.25)
+    ax_hv.set_title(title)
+    ax_hv.set_ylabel("HV / HV_ref")
+    ax_igd.set_ylabel("IGD+")
+    ax_igd.set_yscale("log")
+    for ax in (ax_hv, ax_igd):
+        ax.set_xscale("log")
+        ax.set_xlabel("objective evaluations")
+
+
+def series(*parts):
+    """Plot series from (key, curves, label suffix, line style) parts."""
+    out = {}
+    for curves_, suffix, style in parts:
+        for j, (alg, data) in enumerate(curves_.items()):
+            out[ALGORITHMS[alg] + suffix, f"C{j}", style] = data
+    return out
+
+
+s41 = series((curves("41"), "", "-"))
+s42 = series((curves("42first"), "", "-"), (curves("42full"), f" ({len(FULL_SEEDS)} seed)", "--"))
+fig, axes = plt.subplots(2, 2, figsize=(12, 7), layout="constrained")
+plot_quality(axes[0, 0], axes[1, 0], s41, "Sect. 4.1")
+plot_quality(axes[0, 1], axes[1, 1], s42, "Sect. 4.2")
+for col, scm_runs, ref in ((0, [scm41], ref41), (1, [scm42_first, scm42], ref42)):
+    q = np.array([ref.quality(r.result.pareto_front) for r in scm_runs])
+    n = [r.result.n_evaluations for r in scm_runs]
+    axes[0, col].plot(n, q[:, 0], "k*", ms=12, label="SCM")
+    axes[1, col].plot(n, q[:, 1], "k*", ms=12, label="SCM")
+axes[0, 0].legend()
+axes[0, 1].legend(fontsize=8)
+plt.show()
+
+# %% [markdown]
+# In Sect. 4.2 the dashed full-budget run of seed 0 starts exactly like the seed-0 short run
+# (same seed, same algorithm), so up to 4,320 evaluations it is one of the ten lines the band
+# summarises.
+
+# %% [markdown]
+# ## The fronts side by side, zoomed on the fine structure
+#
+# The $t_p$–$e_{IAE}$ projection at small $t_p$: reference front (grey), SCM, and seed 0 of each
+# MOEA at the full budget.
+
+
+# %%
+def side_by_side(truth, fronts, xlim, ylim, title):
+    fig, axes = plt.subplots(1, len(fronts), figsize=(4.2 * len(fronts), 3.8), sharey=True,
+                             layout="constrained")
+    for ax, (name, F) in zip(axes, fronts.items(), strict=True):
+        ax.scatter(truth.front[:, 0], truth.front[:, 2], s=4, color="0.75", label="reference")
+        ax.scatter(F[:, 0], F[:, 2], s=1.5, color="C0", label=name)
+        ax.set_xlim(*xlim)
+        ax.set_ylim(*ylim)
+        ax.set_xlabel("$t_p$ [s]")
+        ax.set_title(f"{name} ({F.shape[0]} points)", fontsize=10)
+    axes[0].set_ylabel("$e_{IAE}$")
+    fig.suptitle(title)
+    plt.show()
+
+
+side_by_side(truth41, {"SCM": scm41.result.pareto_front,
+                       **{ALGORITHMS[a]: runs["41", a, 0][1] for a in ALGORITHMS}},
+             (0.82, 1.23), (0.640, 0.675), "Sect. 4.1: t_p vs e_IAE, t_p <= 1.2 s")
+side_by_side(truth42, {"SCM": scm42.result.pareto_front,
+                       **{ALGORITHMS[a]: runs["42full", a, 0][1] for a in ALGORITHMS}},
+             (0.093, 0.115), (0.044, 0.10), "Sect. 4.2: t_p vs e_IAE, t_p <= 0.115 s")
+
+# %% [markdown]
+# ## Conclusion
+#
+# The numbers above, read together:
+#
+# * **Sect. 4.1** (6,000 evaluations, SCM on the paper's 20 × 30 × 10 grid). NSGA-II wins
+#   clearly: with the same evaluations it dominates every point of the 2× finer reference front
+#   (IGD+ = 0 for every seed, so its IGD+ curve leaves the log axis) and covers more hypervolume
+#   than that grid (HV ratio about 1.009, SCM 0.990). SCM can only return centres of its cells,
+#   and it keeps 65 of them. MOEA/D does worse than SCM here (HV about 0.98, IGD+ about three
+#   times SCM's): its 91 weight vectors cover this layered front — $t_p$ moves in steps of the
+#   0.05 s sample time — unevenly, and (seed 0 in the zoom) it misses the smallest $t_p$ layer.
+# * **Sect. 4.2 at the first round's budget** (4,320 evaluations). Close: MOEA/D is slightly
+#   better than SCM's first grid in both indicators, NSGA-II better in HV and worse in IGD+.
+# * **Sect. 4.2 at the refined run's budget** (about 157,000 evaluations). SCM reproduces the
+#   brute-force front of its own 210 × 126 × 56 grid almost exactly (recall 0.999, precision 1,
+#   IGD+ about 4e-8) with about a tenth of the brute force's 1.48 million evaluations: refining
+#   only the cells the first round kept loses almost nothing on this problem. The MOEAs with the
+#   same budget end two to three orders of magnitude further from the reference front in IGD+
+#   (about 4e-5 to 9e-5); MOEA/D covers a little *more* hypervolume (it is not tied to cell
+#   centres), NSGA-II a little less. The zoom shows where: NSGA-II samples the fine structure at
+#   small $t_p$ more sparsely, MOEA/D hardly reaches the smallest $t_p$ at all. With one seed per
+#   algorithm at this budget (see the cost note above), these MOEA numbers carry no spread.
+#
+# Caveats, so that neither side's win is overstated: the Sect. 4.2 reference lives on SCM's own
+# grid, which IGD+ rewards; the normalisation by a nadir at $t_p = T_{ss}$ makes both indicators
+# nearly blind in $t_p$; and SCM's descent map is almost inert on this problem (most cells are
+# fixed points, because the $M_p = 0$ plateau has a zero gradient), so its refined round is
+# close to a brute force over the subcells of the kept cells. In Sect. 4.1, where the grid is
+# the paper's and there is no refinement, an off-the-shelf NSGA-II is the better tool at equal
+# cost.

@@ -1,0 +1,174 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Design your own controller: a DC motor speed loop with four objectives
+#
+# The paper's method does not care which plant or which objectives it is given: the simple
+# cell mapping (SCM) needs a box of design parameters and a vectorised function returning the
+# objectives. This notebook uses the package on a plant that is not in the paper, the DC motor
+# speed loop of the *Control Tutorials for MATLAB and Simulink* (CTMS), with
+# $J = 0.01$ kg m², $b = 0.1$ N m s, $K = 0.01$ N m/A, $R = 1\ \Omega$, $L = 0.5$ H:
+#
+# $$P(s) = \frac{K}{(Js + b)(Ls + R) + K^2} = \frac{0.01}{0.005 s^2 + 0.06 s + 0.1001}.$$
+#
+# The steps: define the problem (controller structure, box, grid, four objectives of which
+# one is a frequency-domain margin), solve it with SCM, pick designs with a constraint, the
+# knee point and the design closest to the ideal point, look at the front in parallel
+# coordinates and in the linked view, and check the chosen design with python-control.
+
+# %%
+import control
+import numpy as np
+
+from scmpaper import decision, scm, views
+from scmpaper.controllers import STRUCTURES
+from scmpaper.objectives import REGISTRY
+from scmpaper.problems import pid_problem
+
+J, b, K, R, L = 0.01, 0.1, 0.01, 1.0, 0.5
+plant = control.tf([K], [J * L, J * R + b * L, b * R + K * K])
+print(plant)
+print("open-loop poles:", np.round(np.sort(control.poles(plant).real), 4))
+
+# %% [markdown]
+# ## The problem
+#
+# The controller is a PID whose derivative acts on the error through a first order filter,
+# $C(s) = k_p + k_i/s + k_d\,s/(1 + s/N)$ with $N = 100$ rad/s (structure `"pidf"`; the
+# package also has the paper's law (24) `"pid"`, `"pid_error"`, `"pi"` and `"pd"`). The
+# filter keeps the control finite at the step, so the peak control effort is a meaningful
+# objective. The four objectives, all minimised:
+#
+# * `ITAE` $= \int_0^{T} t\,|r - y|\,dt$: tracking, weighted against slow tails;
+# * `M_p`: overshoot (a fraction);
+# * `u_max` $= \max |u|$: peak voltage, the price of speed;
+# * `phase_margin` $= -\mathrm{PM}$ in degrees: robustness (minimising $-\mathrm{PM}$
+#   maximises the margin), computed from $L(j\omega) = C(j\omega)P(j\omega)$ exactly.
+
+# %%
+for name, (variables, note) in STRUCTURES.items():
+    print(f"{name:10s} {list(variables)}: {note}")
+objectives = ("ITAE", "M_p", "u_max", "phase_margin")
+for name in objectives:
+    print(f"{name:13s} {REGISTRY[name].description}")
+
+problem = pid_problem(plant, [[1.0, 200.0], [1.0, 300.0], [0.1, 10.0]], (15, 15, 10),
+                      controller="pidf", filter_N=100.0, objectives=objectives,
+                      refine=((3, 3, 3),), t_final=3.0, name="DC motor speed, filtered PID")
+print(problem.name, "| variables:", problem.variable_names, "| grid:", problem.divisions,
+      "refined", problem.refine)
+
+# %% [markdown]
+# The CTMS tutorial's hand-tuned design $k_p = 100$, $k_i = 200$, $k_d = 10$ as a first
+# check of what the objectives say:
+
+# %%
+ctms = np.array([100.0, 200.0, 10.0])
+print(dict(zip(objectives, np.round(problem.evaluate(ctms)[0], 4).tolist(), strict=True)))
+
+# %% [markdown]
+# ## Solving with SCM
+#
+# A 15 × 15 × 10 grid, each Pareto cell then split 3 × 3 × 3 once.
+
+# %%
+res = scm.solve(problem.evaluate, problem.bounds, problem.divisions, refine=problem.refine,
+                progress=False)
+X, F = res.pareto_set, res.pareto_front
+keep = np.all(np.isfinite(F), axis=1)
+X, F = X[keep], F[keep]
+for r in res.rounds:
+    print(f"grid {r.divisions}: {r.n_cells} cells, {r.n_pareto} Pareto cells")
+print(f"{X.shape[0]} Pareto designs from {res.n_evaluations} evaluations")
+for j, name in enumerate(objectives):
+    print(f"  {name:13s} {F[:, j].min():9.4g} .. {F[:, j].max():9.4g}")
+
+# %% [markdown]
+# ## Decisions: a constraint, the knee, the closest-to-ideal design
+#
+# Requirements: at most 5 % overshoot, at least 45° phase margin and a loop that settles
+# well within the horizon, i.e. `M_p <= 0.05`, `phase_margin <= -45` and `ITAE <= 0.1`.
+# Among the designs that meet them:
+#
+# * the **knee point** is the design farthest from the hyperplane through the extreme
+#   points of the (normalised) front, on the side of the ideal point (Das 1999): where
+#   improving one objective starts to cost most in the others;
+# * the **closest-to-ideal** design minimises the Euclidean distance to the ideal point
+#   in objectives normalised by the front's ideal and nadir (compromise programming).
+
+# %%
+constraints = ["M_p <= 0.05", "phase_margin <= -45", "ITAE <= 0.1"]
+ok = decision.constraint_mask(F, objectives, constraints)
+idx = np.flatnonzero(ok)
+print(f"{idx.size} of {F.shape[0]} designs meet {constraints}")
+knee = idx[decision.knee_point(F[idx])]
+ideal = idx[decision.closest_to_ideal(F[idx])]
+for label, i in (("knee", knee), ("closest to ideal", ideal)):
+    print(f"{label:17s} x = {np.round(X[i], 3).tolist()}  f = {np.round(F[i], 4).tolist()}")
+
+# %% [markdown]
+# ## The front in parallel coordinates
+#
+# One vertical axis per design variable and objective, one line per Pareto design. The
+# constraints are drawn as brushed ranges on their axes (drag them to explore), the knee and
+# closest-to-ideal designs are coloured.
+
+# %%
+fig = decision.parallel_coordinates(
+    F, objectives, pareto_set=X, variable_names=problem.variable_names,
+    constraints={"M_p": 0.05, "phase_margin": -45.0, "ITAE": 0.1},
+    marks={"knee": int(knee), "closest to ideal": int(ideal)},
+    title="DC motor: Pareto front of the filtered PID")
+fig.show()
+
+# %% [markdown]
+# ## The linked view
+#
+# The first three objectives in 3-D, coloured by the phase margin; click a design to see
+# its step response and control signal.
+
+# %%
+# NBVAL_IGNORE_OUTPUT
+views.linked_view(problem, X, F, color="phase_margin", selected=int(knee),
+                  title="DC motor, filtered PID: Pareto front")
+
+# %% [markdown]
+# ## Checking the chosen design with python-control
+#
+# The knee design, rebuilt from scratch as transfer functions: the step information of the
+# closed loop and the stability margins of $L = CP$ agree with the objectives SCM used.
+
+# %%
+kp, ki, kd = X[knee]
+s = control.tf("s")
+C = kp + ki / s + kd * s / (1 + s / 100.0)
+T = control.feedback(C * plant, 1)
+t = np.linspace(0.0, problem.t_final, 30001)
+info = control.step_info(T, T=t)
+gm, pm, sm, wpc, wgc, wms = control.stability_margins(C * plant)
+u = control.step_response(control.feedback(C, plant), t).outputs
+itae = np.trapezoid(t * np.abs(1 - control.step_response(T, t).outputs), t)
+f = dict(zip(objectives, F[knee], strict=True))
+print(f"ITAE          SCM {f['ITAE']:.4f}   python-control {itae:.4f}")
+print(f"overshoot     SCM {f['M_p']:.4f}   python-control {info['Overshoot'] / 100:.4f}")
+print(f"max |u|       SCM {f['u_max']:.2f}   python-control {np.abs(u).max():.2f}")
+print(f"phase margin  SCM {-f['phase_margin']:.2f} deg   python-control {pm:.2f} deg "
+      f"at {wgc:.2f} rad/s")
+print(f"gain margin   {'infinite' if np.isinf(gm) else round(gm, 3)}; "
+      f"rise time {info['RiseTime']:.3f} s, settling time {info['SettlingTime']:.3f} s")
+
+# %% [markdown]
+# The same problem can be written as a TOML file and solved from the command line:
+# `scmpaper solve tests/data/dc_motor.toml --out out/` writes the Pareto set and front to
+# `out/pareto.csv` and prints the ranges and the knee point.
