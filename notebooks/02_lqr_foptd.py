@@ -81,8 +81,7 @@ print(f"t_p = {f4[0]:.2f} s   M_p = {f4[1]:.6f} ({100 * f4[1]:.4f} %)   e_IAE = 
 # %%
 run = reproduce.sect41()
 res = run.result
-for r in res.rounds:
-    print(r)
+print(reproduce.format_rounds(res.rounds))
 print(f"Pareto cells: {res.pareto_set.shape[0]}   (paper: {paper.SECT41['pareto_cells']})")
 print(f"objective evaluations: {res.n_evaluations}")
 
@@ -171,7 +170,7 @@ t, y, u = problem.response(x_best)
 title = (f"[Q1, Q2, R] = [{x_best[0]:.3f}, {x_best[1]:.1f}, {x_best[2]:.5f}], "
          f"k_x = [{k_best[0]:.2f}, {k_best[1]:.2f}]\n"
          f"t_p = {f_best[0]:.2f} s, M_p = {f_best[1]:.5f}, e_IAE = {f_best[2]:.4f}")
-fig = figures.step_response(t, y, u, title=title, drawstyle="steps-post")
+fig = figures.step_response(t, y, u, title=title, drawstyle="steps-post", t_max=3.0)
 plt.show()
 print(title)
 

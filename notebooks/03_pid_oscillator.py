@@ -103,8 +103,12 @@ plt.show()
 # first), so that the rendered page keeps every response smooth within its 5 MB budget.
 
 # %%
-fig = figures.scatter3d(res.pareto_front, problem.objective_names, size=2,
-                        color=res.pareto_front[:, 1], color_name="M_p",
+fast = res.pareto_front[:, 0] < 1.0
+print(f"{np.count_nonzero(~fast)} Pareto design(s) with t_p >= 1 s left out of the plot: "
+      f"t_p = {np.round(res.pareto_front[~fast, 0], 3).tolist()} (responses that creep up "
+      f"to the end of the horizon without overshoot)")
+fig = figures.scatter3d(res.pareto_front[fast], problem.objective_names, size=2,
+                        color=res.pareto_front[fast, 1], color_name="M_p",
                         title="Fig. 6: Pareto front (colour: M_p)")
 plt.show()
 
@@ -188,7 +192,7 @@ x_best, f_best = reproduce.smallest(run, "e_IAE")
 t, y, u = problem.response(x_best, n_points=4001)
 title = (f"[kp, ki, kd] = [{x_best[0]:.4f}, {x_best[1]:.4f}, {x_best[2]:.4f}]\n"
          f"t_p = {f_best[0]:.4f} s, M_p = {f_best[1]:.4f}, e_IAE = {f_best[2]:.4f}")
-fig = figures.step_response(t, y, u, title=title)
+fig = figures.step_response(t, y, u, title=title, t_max=2.0)
 plt.show()
 print(title)
 g8 = np.array(paper.SECT42["fig8_gains"])
@@ -219,7 +223,7 @@ print(f"brute force wall time: {truth.seconds:.1f} s")
 # %%
 fronts = {name: runs[name].result.pareto_front for name in comparison}
 missed = {name: reproduce.missed(runs[name], truth) for name in comparison}
-fig = figures.truth_comparison(truth.front, fronts, missed)
+fig = figures.truth_comparison(truth.front, fronts, missed, x=1, y=2)
 plt.show()
 
 # %% [markdown]

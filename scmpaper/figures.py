@@ -93,8 +93,9 @@ def poles(poles: np.ndarray, *, color: np.ndarray, color_name: str, title: str =
 
 
 def step_response(t: np.ndarray, y: np.ndarray, u: np.ndarray, *, title: str = "",
-                  reference: float = 1.0, drawstyle: str = "default") -> Figure:
-    """Step response and control of one design (Figs. 4 and 8)."""
+                  reference: float = 1.0, drawstyle: str = "default",
+                  t_max: float | None = None) -> Figure:
+    """Step response and control of one design (Figs. 4 and 8), shown up to `t_max`."""
     fig, (ax_y, ax_u) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True, layout="constrained")
     ax_y.plot(t, y, drawstyle=drawstyle, label="output $x(t)$")
     ax_y.axhline(reference, color="k", lw=0.8, ls="--", label="reference $r$")
@@ -103,6 +104,7 @@ def step_response(t: np.ndarray, y: np.ndarray, u: np.ndarray, *, title: str = "
     ax_u.plot(t, u, drawstyle="steps-post" if drawstyle != "default" else "default", color="C3")
     ax_u.set_ylabel("control $u(t)$")
     ax_u.set_xlabel("time [s]")
+    ax_u.set_xlim(t[0], t[-1] if t_max is None else t_max)
     ax_y.set_title(title, fontsize=10)
     return fig
 

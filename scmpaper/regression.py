@@ -42,7 +42,11 @@ def _ignored(cell) -> bool:
 
 
 def strip_for_reference(nb):
-    """Drop what nbval does not compare: PNG data, ignored cells' outputs, run metadata."""
+    """Drop what nbval does not compare: PNG data, ignored cells' outputs, run metadata.
+
+    The saved widget state (the live linked views, megabytes each) goes too.
+    """
+    nb.metadata.pop("widgets", None)
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
         if cell.cell_type != "code":

@@ -83,6 +83,8 @@ def save(run: Run, path: str | Path) -> Path:
 def _fmt(x) -> str:
     if isinstance(x, str):
         return x
+    if isinstance(x, int | np.integer):
+        return str(x)
     arr = np.atleast_1d(np.asarray(x, dtype=float))
     return ", ".join(f"{v:.4g}" for v in arr)
 
@@ -136,17 +138,26 @@ def table_sect42(run: Run) -> list[tuple[str, object, object, str]]:
     x_best, f_best = smallest(run)
     return [
         ("Pareto cells", ref["pareto_cells"], run.result.pareto_set.shape[0],
-         f"refinement {run.refine}; step rule and filter not fully specified in the paper"),
+         "brute force on the final grid finds more still; the paper's step rule and "
+         "filter are not fully specified (the trial rule finds fewer)"),
         ("Fig. 8 t_p [s]", ref["fig8_t_p"], f8[0], "exact peak of the closed-form response"),
         ("Fig. 8 M_p", ref["fig8_M_p"], f8[1], "peak stays below the reference"),
         ("Fig. 8 e_IAE", ref["fig8_e_IAE"], f8[2],
          "ours is the exact integral (16); slow pole near -0.07 makes it sensitive to quadrature"),
-        ("Fig. 8 design [kp,ki,kd]", g8, x_best, "ours: smallest e_IAE in our Pareto set"),
+        ("Fig. 8 design [kp,ki,kd]", g8, x_best,
+         "ours: smallest e_IAE in our Pareto set, 6x below the paper's, near k_p = 50"),
         ("objectives of that design", (ref["fig8_t_p"], ref["fig8_M_p"], ref["fig8_e_IAE"]),
-         f_best, ""),
+         f_best, "the paper's set evidently lacked the k_p = 50 face"),
+        ("Fig. 8 design dominated by our front?", "-", _dominated_text(f8, run.result.pareto_front),
+         "it is itself a Pareto-optimal trade-off with M_p = 0"),
         ("CPU time [s]", 60 * ref["cpu_minutes"], run.seconds,
          "batched closed-form objectives + vectorised cell map"),
     ]
+
+
+def _dominated_text(f: np.ndarray, front: np.ndarray) -> str:
+    dominated = np.any(np.all(front <= f, axis=1) & np.any(front < f, axis=1))
+    return "yes" if dominated else "no"
 
 
 def sect41(**kwargs) -> Run:
