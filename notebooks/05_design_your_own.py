@@ -125,6 +125,7 @@ for label, i in (("knee", knee), ("closest to ideal", ideal)):
 # closest-to-ideal designs are coloured.
 
 # %%
+# NBVAL_IGNORE_OUTPUT
 fig = decision.parallel_coordinates(
     F, objectives, pareto_set=X, variable_names=problem.variable_names,
     constraints={"M_p": 0.05, "phase_margin": -45.0, "ITAE": 0.1},

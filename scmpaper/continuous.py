@@ -606,7 +606,8 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     t_final : float
         End of the horizon, ``> 0`` (paper: ``T_ss = 20`` s for Sect. 4.2).
     reference : float, optional
-        Step height r, finite and non-zero (default 1).
+        Step height r, finite and non-zero (default 1). By linearity, t_p and M_p are
+        those of ``y / r`` (independent of r) and e_IAE scales with ``|r|``.
 
     Returns
     -------
@@ -626,12 +627,17 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     blocks = [slice(lo, lo + _BLOCK) for lo in range(0, n, _BLOCK)]
 
     def run(b: slice) -> np.ndarray:
-        return _block_objectives(A[b], B[b], C[b], D[b], T, r)
+        # by linearity the response to r is r times the unit one: t_p and M_p are those of
+        # y / r (so a negative step peaks where y is most negative), e_IAE scales with |r|
+        return _block_objectives(A[b], B[b], C[b], D[b], T, 1.0)
 
     if THREADS > 1 and len(blocks) > 1:
         with ThreadPoolExecutor(min(THREADS, len(blocks))) as pool:
-            return np.concatenate(list(pool.map(run, blocks)))
-    return np.concatenate([run(b) for b in blocks])
+            out = np.concatenate(list(pool.map(run, blocks)))
+    else:
+        out = np.concatenate([run(b) for b in blocks])
+    out[:, 2] *= abs(r)
+    return out
 
 
 def _block_objectives(A, B, C, D, T: float, r: float) -> np.ndarray:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import indicators
+from ._checks import whole_number
 from .grid import CellGrid
 from .pareto import nondominated
 
@@ -60,16 +61,25 @@ def brute_force(fun: Callable[[np.ndarray], np.ndarray], bounds: np.ndarray,
     chunk_size : int
         Centres per call of `fun` (bounds the memory of one call).
     """
+    chunk_size = whole_number(chunk_size, "chunk_size")
     start = time.perf_counter()
     grid = CellGrid(bounds, divisions)
     cells = grid.all_cells()
-    F = np.concatenate([fun(grid.centres(cells[i:i + chunk_size]))
+    F = np.concatenate([_checked(fun, grid.centres(cells[i:i + chunk_size]))
                         for i in range(0, cells.size, chunk_size)])
     F = np.where(np.isnan(F), np.inf, F)
     keep = nondominated(F)
     n_inf = int(np.count_nonzero(~np.all(np.isfinite(F), axis=1)))
     return GroundTruth(grid, cells[keep], F[keep], cells.size, n_inf,
                        time.perf_counter() - start)
+
+
+def _checked(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray) -> np.ndarray:
+    F = np.asarray(fun(X), dtype=float)
+    if F.ndim != 2 or F.shape[0] != X.shape[0]:
+        raise ValueError(f"fun must map (n, q) designs to (n, k) objectives; got shape "
+                         f"{F.shape} for n = {X.shape[0]}")
+    return F
 
 
 def compare(cells: np.ndarray, front: np.ndarray, truth: GroundTruth) -> dict[str, float]:
@@ -83,6 +93,8 @@ def compare(cells: np.ndarray, front: np.ndarray, truth: GroundTruth) -> dict[st
         distances between the fronts in objectives normalised by the true front's
         ideal and nadir points (IGD from the true front to the found one).
     """
+    if truth.cells.size == 0:
+        raise ValueError("truth has no finite non-dominated cell to compare with")
     cells = np.asarray(cells, dtype=np.int64)
     hit = np.isin(cells, truth.cells)
     ideal, nadir = truth.front.min(axis=0), truth.front.max(axis=0)

@@ -153,8 +153,7 @@ def _first_crossing(t: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 
 def sampled_objectives(t: np.ndarray, y: np.ndarray, u: np.ndarray, y_final: np.ndarray,
-                       names: Sequence[str], *, reference: float = 1.0,
-                       piecewise_constant_u: bool = False) -> np.ndarray:
+                       names: Sequence[str], *, reference: float = 1.0) -> np.ndarray:
     """ISE, ITAE, t_r, t_s and u_max of sampled step responses, batched.
 
     Parameters
@@ -169,17 +168,14 @@ def sampled_objectives(t: np.ndarray, y: np.ndarray, u: np.ndarray, y_final: np.
     names : sequence of str
         Any of ``"ISE", "ITAE", "t_r", "t_s", "u_max"``.
     reference : float
-        Step height r of the error ``r - y``.
-    piecewise_constant_u : bool
-        Unused by the computation (u_max is the largest sample either way); documents
-        that for a ZOH the samples are the whole signal.
+        Step height r of the error ``r - y``. u_max is the largest sample; for a ZOH
+        (piecewise constant u) the samples are the whole signal, so it is exact there.
 
     Returns
     -------
     ndarray, shape (n, len(names))
         t_s is +inf where ``|y - y_ss| > 0.02 |y_ss|`` at the last sample.
     """
-    del piecewise_constant_u
     t = np.asarray(t, dtype=float)
     e = reference - y
     out = np.empty((y.shape[0], len(names)))
@@ -358,8 +354,7 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
             yss = np.einsum("ni,ni->n", C, np.linalg.solve(eye - A, B[:, :, None])[:, :, 0])
             tail = max(1, int(np.ceil(digital.SETTLE_FRACTION * n_steps)))
             settled = np.abs(1.0 - y[:, -tail:]).max(axis=1) <= digital.SETTLE_TOL
-            v = sampled_objectives(dt * np.arange(n_steps + 1), y, u, yss, sampled,
-                                   piecewise_constant_u=True)
+            v = sampled_objectives(dt * np.arange(n_steps + 1), y, u, yss, sampled)
             v[~settled] = np.inf
             vals[ok] = v
         out.update({name: vals[:, j] for j, name in enumerate(sampled)})

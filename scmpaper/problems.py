@@ -47,6 +47,15 @@ from .plants import DelayedPlant, foptd, oscillator
 OBJECTIVES = obj.DEFAULT
 
 
+class _Matrices(NamedTuple):
+    """A state-space system's matrices, the pickled form of a python-control system."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
 class StepResponse(NamedTuple):
     """Step response of one design: time t (m,), output y (m,) and control u (m,)."""
 
@@ -194,6 +203,22 @@ class PIDProblem(Problem):
         # validates the plant against the structure now
         controller_closed_loop(self._loop_plant, np.zeros((0, self.n_var)), self.controller,
                                filter_N=self.filter_N)
+
+    def __getstate__(self) -> dict:
+        # python-control systems hold local lambdas and do not pickle; send their
+        # matrices instead, so that a problem can go to a process pool or a Dask worker
+        state = self.__dict__.copy()
+        for key in ("plant", "_loop_plant"):
+            sys = state[key]
+            if isinstance(sys, control.TransferFunction):
+                sys = control.tf2ss(sys)
+            state[key] = _Matrices(*(np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D)))
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        for key in ("plant", "_loop_plant"):
+            state[key] = control.ss(*state[key])
+        self.__dict__.update(state)
 
     def _frequency_range(self) -> tuple[float, float, int]:
         if self.frequencies is not None:

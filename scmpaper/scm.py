@@ -45,7 +45,7 @@ class RoundInfo:
     n_pareto: int
     n_evaluations: int
     n_groups: int
-    seconds: float
+    seconds: float = field(repr=False)  # timings stay out of printed results
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}

@@ -344,3 +344,21 @@ def test_step_response_bad_times():
         continuous.step_response(loops.A, loops.B, loops.C, loops.D, np.zeros((2, 2)))
     with pytest.raises(ValueError, match="t must"):
         continuous.step_response(loops.A, loops.B, loops.C, loops.D, np.array([-1.0, 0.0]))
+
+
+def test_negative_reference_by_linearity():
+    """A step of -2 peaks where y is most negative: same t_p and M_p, twice the e_IAE."""
+    from scmpaper import plants
+    from scmpaper.controllers import pid_closed_loop
+
+    loops = pid_closed_loop(plants.oscillator(), np.array([[40.0, 2.8796, 1.9792],
+                                                           [20.0, 10.0, 1.5]]))
+    unit = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=20.0)
+    neg = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=20.0,
+                                     reference=-2.0)
+    np.testing.assert_allclose(neg[:, :2], unit[:, :2], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(neg[:, 2], 2 * unit[:, 2], rtol=1e-12)
+    # and the peak really is the most negative value of the response to r = -2
+    t = np.linspace(0.0, 20.0, 200_001)
+    y = -2 * continuous.step_response(loops.A, loops.B, loops.C, loops.D, t)
+    assert abs(t[np.argmin(y[1])] - neg[1, 0]) < 2e-4

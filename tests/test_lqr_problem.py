@@ -118,7 +118,6 @@ def test_fig4_iae_is_at_least_the_dead_time(problem):
     # step, and e_IAE >= 0.5 for every design. We report (16) instead.
     e_iae = problem.evaluate(FIG4)[0, 2]
     assert e_iae >= 0.5
-    assert e_iae > 0.4407
     y = problem.response(FIG4).y
     assert np.all(y[:N + 1] <= 0.0)  # nothing reaches the output before the dead time
 

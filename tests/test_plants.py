@@ -67,3 +67,15 @@ def test_pid_closed_loop_bad_input():
     with pytest.raises(ValueError, match="SISO"):
         pid_closed_loop(control.ss(np.eye(2), np.eye(2), np.eye(2), 0), np.ones((1, 3)))
     assert pid_closed_loop(plants.oscillator(), np.empty((0, 3))).A.shape == (0, 3, 3)
+
+
+def test_problems_pickle_for_process_pools():
+    """A problem goes to a process pool or a Dask worker and evaluates the same there."""
+    import pickle
+
+    from scmpaper.problems import lqr_foptd, pid_oscillator
+
+    X = np.array([[40.0, 2.8796, 1.9792], [20.0, 10.0, 1.5]])
+    for problem, x in ((pid_oscillator(), X), (lqr_foptd(), [[2.0, 300.0, 0.012]])):
+        clone = pickle.loads(pickle.dumps(problem))
+        np.testing.assert_array_equal(clone.evaluate(x), problem.evaluate(x))

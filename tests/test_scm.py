@@ -318,6 +318,6 @@ def test_result_object(capsys):
     d = json.loads(json.dumps(r.to_dict()))
     assert d["divisions"] == [20, 20] and len(d["rounds"]) == 2
     assert d["n_evaluations"] == r.n_evaluations and len(d["cells"]) == r.n_pareto
-    assert r.rounds[0].seconds >= 0 and r.fun_seconds >= 0
+    assert r.fun_seconds <= sum(x.seconds for x in r.rounds)
     assert r.grid == CellGrid(problem.bounds, (20, 20))
     assert "SCM round" in capsys.readouterr().err
