@@ -173,16 +173,11 @@ table(["scheme", fmt(lead[0], 3), fmt(lead[1], 3), fmt(lead[2], 3)], rows, digit
 # %%
 Ns = np.array([2, 3, 4, 5, 6, 8, 10, 14, 20, 28, 40, 56, 80])
 lead0 = exact_s[:1]
-
-
-def root_errors(build, ns):
-    return np.array([delay.match_roots(lead0, np.linalg.eigvals(build(n)))[0] for n in ns])
-
-
-err_s = {s: root_errors(lambda n, s=s: delay.cta_state_delay(a, b, tau_s, n, scheme=s), Ns)
-         for s in delay.SCHEMES}
+err_s = {s: delay.root_error_curve(lambda n, s=s: delay.cta_state_delay(a, b, tau_s, n, scheme=s),
+                                   Ns, lead0) for s in delay.SCHEMES}
 pade_orders = np.arange(1, 11)
-err_s["pade"] = root_errors(lambda n: delay.pade_state_delay(a, b, tau_s, n), pade_orders)
+err_s["pade"] = delay.root_error_curve(lambda n: delay.pade_state_delay(a, b, tau_s, n),
+                                       pade_orders, lead0)
 
 rows = [[n, *(err_s[s][Ns == n][0] for s in delay.SCHEMES),
          err_s["pade"][pade_orders == n][0] if n in pade_orders else "-"] for n in (5, 10, 20, 40)]
@@ -249,21 +244,11 @@ table(["root", "|p(s)|"], [[r, abs(p(r))] for r in exact_pi[:7]], floor=1e-12)
 
 # %%
 lead_pi = exact_pi[1:2]  # the oscillatory pair -0.748 +- 2.797j (exact_pi[0] is real)
-
-
-def pi_errors(build, ns, targets):
-    out = []
-    for n in ns:
-        Ab, Bb, _ = build(n)
-        eig = np.linalg.eigvals(delay.extended_feedback(Ab, Bb, [[kp, ki]]))
-        out.append(delay.match_roots(targets, eig).max())
-    return np.array(out)
-
-
-err_pi = {s: pi_errors(lambda n, s=s: delay.cta_input_delay_matrices(
-    plant.A, plant.B, tau, n, scheme=s), Ns, exact_pi[:3]) for s in delay.SCHEMES}
-err_pi["pade"] = pi_errors(lambda n: delay.pade_input_delay_matrices(plant.A, plant.B, tau, n),
-                           pade_orders, exact_pi[:3])
+err_pi = {s: delay.feedback_root_error_curve(lambda n, s=s: delay.cta_input_delay_matrices(
+    plant.A, plant.B, tau, n, scheme=s), Ns, [[kp, ki]], exact_pi[:3]) for s in delay.SCHEMES}
+err_pi["pade"] = delay.feedback_root_error_curve(
+    lambda n: delay.pade_input_delay_matrices(plant.A, plant.B, tau, n), pade_orders,
+    [[kp, ki]], exact_pi[:3])
 rows = [[n, *(err_pi[s][Ns == n][0] for s in delay.SCHEMES),
          err_pi["pade"][pade_orders == n][0] if n in pade_orders else "-"] for n in (5, 10, 20, 40)]
 print("max distance to the three rightmost exact roots", fmt(exact_pi[0], 4), ",",
@@ -348,15 +333,9 @@ kp_b, ki_b = delay.pi_foptd_boundary(K, T, tau)
 kp_g, ki_g = np.meshgrid(np.linspace(-1.5, 6.0, 151), np.linspace(-0.5, 5.5, 121))
 gains = np.column_stack([kp_g.ravel(), ki_g.ravel()])
 stable_exact = delay.pi_foptd_is_stable(K, T, tau, gains[:, 0], gains[:, 1])
-
-
-def cta_abscissa(N, scheme):
-    Ab, Bb, _ = delay.cta_input_delay_matrices(plant.A, plant.B, tau, N, scheme=scheme)
-    return np.linalg.eigvals(delay.extended_feedback(Ab, Bb, gains)).real.max(axis=1)
-
-
 cases = [("upwind1", 5), ("upwind1", 10), ("upwind1", 40), ("upwind2", 10), ("chebyshev", 10)]
-region = {(s, n): cta_abscissa(n, s) for s, n in cases}
+region = {(s, n): delay.cta_spectral_abscissa(plant.A, plant.B, tau, n, gains, scheme=s)
+          for s, n in cases}
 cell = np.diff(kp_g[0, :2])[0] * np.diff(ki_g[:2, 0])[0]
 rows = [["exact (D-subdivision)", stable_exact.sum() * cell, kp_b.max(), ki_b.max(), "-"]]
 for (s, n), alpha in region.items():

@@ -53,15 +53,25 @@ import os
 import shutil
 import time
 from collections.abc import Callable
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+# The response samples and their encoding are computation, kept in viewdata; they are
+# re-exported here because callers (tests, notebooks) import them from scmpaper.views.
+from .viewdata import (
+    _round,
+    decode_signals,
+    display_grid,
+    encode_signals,
+    response_store,
+    sample_responses,
+    samples_for_budget,
+)
+
 ENV_RENDER = "SCMPAPER_RENDER"
-#: URL-safe base64 alphabet: two characters encode one 12-bit sample (see :func:`encode_signals`).
-_ALPHABET = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_"
-_LEVELS = 4095
 _SPACE_LABELS = {"front": "Pareto front", "set": "Pareto set"}
 _static = False
 
@@ -103,152 +113,6 @@ def resolve_mode(mode: str = "auto") -> str:
     if _static or os.environ.get(ENV_RENDER, "").lower() == "html":
         return "html"
     return "widget" if _in_kernel() else "html"
-
-
-# --------------------------------------------------------------------------- computation
-
-def display_grid(t: np.ndarray, n_samples: int, warp: float = 4.0) -> np.ndarray:
-    """Time grid for drawing a response sampled at `t`, at most `n_samples` points.
-
-    A response sampled on no more than `n_samples` points keeps its own grid (a
-    digital loop, Sect. 4.1). Otherwise the grid is ``t0 + (T - t0) expm1(warp s) /
-    expm1(warp)`` for s uniform in [0, 1]: dense where a step response moves fast
-    (the first rise, near t = 0) and sparse in its slow tail.
-    """
-    t = np.asarray(t, dtype=float)
-    if t.size <= n_samples:
-        return t.copy()
-    s = np.linspace(0.0, 1.0, n_samples)
-    return t[0] + (t[-1] - t[0]) * np.expm1(warp * s) / np.expm1(warp)
-
-
-def sample_responses(problem: Any, X: np.ndarray, n_samples: int = 300) -> dict[str, np.ndarray]:
-    """Step responses of a batch of designs, resampled for display.
-
-    Parameters
-    ----------
-    problem : Problem
-        Anything with ``response(x) -> (t, y, u)``.
-    X : ndarray, shape (m, q)
-        Designs.
-    n_samples : int
-        Points of the shared display grid (:func:`display_grid`).
-
-    Returns
-    -------
-    dict
-        ``t`` (n,) display grid; ``y``, ``u`` (m, n) output and control linearly
-        interpolated from each design's own response; ``peak`` (m, 2) the time
-        and value of each response's largest sample, so that the drawn peak is
-        the response's own (t_p and M_p of Sect. 3) and not a grid point near it.
-
-    Notes
-    -----
-    A problem with a batched ``responses(X) -> (t, Y, U)`` is asked for chunks of
-    designs at once; otherwise this loops over ``response(x)``, one design at a time.
-    """
-    X = np.asarray(X, dtype=float)
-    m = X.shape[0]
-    if m == 0:
-        empty = np.empty((0, 0))
-        return {"t": np.empty(0), "y": empty, "u": empty, "peak": np.empty((0, 2))}
-    batched = getattr(problem, "responses", None)
-    chunks = ([batched(X[i:i + _CHUNK]) for i in range(0, m, _CHUNK)] if batched else
-              [_stack([problem.response(x) for x in X])])
-    t = display_grid(chunks[0].t, n_samples)
-    Y = np.concatenate([_interp_rows(t, c.t, c.y) for c in chunks])
-    U = np.concatenate([_interp_rows(t, c.t, c.u) for c in chunks])
-    peak = np.concatenate([_peaks(c.t, c.y) for c in chunks])
-    return {"t": t, "y": Y, "u": U, "peak": peak}
-
-
-_CHUNK = 1000
-
-
-def _stack(responses: list) -> Any:
-    """One (t, Y, U) triple from single responses sharing their time grid."""
-    from types import SimpleNamespace
-
-    return SimpleNamespace(t=np.asarray(responses[0].t),
-                           y=np.array([r.y for r in responses]),
-                           u=np.array([r.u for r in responses]))
-
-
-def _interp_rows(t: np.ndarray, tr: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Linear interpolation of every row of V (sampled at tr) at the times t."""
-    j = np.clip(np.searchsorted(tr, t, side="right") - 1, 0, tr.size - 2)
-    w = (t - tr[j]) / (tr[j + 1] - tr[j])
-    return V[:, j] * (1 - w) + V[:, j + 1] * w
-
-
-def _peaks(t: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """Time and value of each row's largest sample, (m, 2)."""
-    j = np.argmax(Y, axis=1)
-    return np.column_stack([t[j], Y[np.arange(len(Y)), j]])
-
-
-def encode_signals(V: np.ndarray) -> tuple[list[str], np.ndarray]:
-    """Encode rows of `V` (m, n) as strings of 2 characters per sample, 12 bits each.
-
-    Each row is scaled to its own range ``[lo, hi]`` and rounded to 4095 levels
-    (an error of at most ``(hi - lo) / 8190``, far below a pixel). A plain JSON
-    string per design keeps the page small and free of plotly's typed-array
-    encoding (numpy arrays travel as base64 typed arrays in plotly >= 6).
-
-    Returns
-    -------
-    codes : list of str
-        One string of length 2 n per row.
-    limits : ndarray, shape (m, 2)
-        ``[lo, hi]`` of each row.
-    """
-    V = np.asarray(V, dtype=float)
-    lo = V.min(axis=1) if V.size else np.empty(0)
-    hi = V.max(axis=1) if V.size else np.empty(0)
-    span = np.where(hi > lo, hi - lo, 1.0)
-    q = np.rint((V - lo[:, None]) / span[:, None] * _LEVELS).astype(np.int64)
-    alpha = np.frombuffer(_ALPHABET, dtype=np.uint8)
-    chars = np.stack([alpha[q >> 6], alpha[q & 63]], axis=-1).reshape(V.shape[0], -1)
-    codes = [row.tobytes().decode("ascii") for row in chars]
-    return codes, np.column_stack([lo, hi])
-
-
-def decode_signals(codes: list[str], limits: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`encode_signals` (what the page's script does), shape (m, n)."""
-    lut = np.zeros(256, dtype=np.int64)
-    lut[np.frombuffer(_ALPHABET, dtype=np.uint8)] = np.arange(64)
-    if not codes:
-        return np.empty((0, 0))
-    raw = lut[np.frombuffer("".join(codes).encode("ascii"), dtype=np.uint8)]
-    q = (raw[0::2] * 64 + raw[1::2]).reshape(len(codes), -1)
-    limits = np.asarray(limits, dtype=float)
-    span = np.where(limits[:, 1] > limits[:, 0], limits[:, 1] - limits[:, 0], 1.0)
-    return limits[:, :1] + q / _LEVELS * span[:, None]
-
-
-def response_store(samples: dict[str, np.ndarray]) -> dict[str, Any]:
-    """The JSON-ready per-design response store of the HTML view (see :func:`sample_responses`)."""
-    y, ylim = encode_signals(samples["y"])
-    u, ulim = encode_signals(samples["u"])
-    return {"t": _round(samples["t"]), "y": y, "ylim": _round(ylim), "u": u,
-            "ulim": _round(ulim), "peak": _round(samples["peak"])}
-
-
-def _round(a: np.ndarray, digits: int = 6) -> list:
-    """Nested lists of `a` rounded to `digits` significant digits (compact JSON)."""
-    a = np.asarray(a, dtype=float)
-    return np.vectorize(lambda v: float(f"{v:.{digits}g}"), otypes=[float])(a).tolist() \
-        if a.size else a.tolist()
-
-
-def samples_for_budget(m: int, budget_bytes: int, n_max: int = 300, n_min: int = 16) -> int:
-    """Display samples per signal so that m designs' y and u fit in `budget_bytes`.
-
-    Each sample of each signal costs 2 characters (:func:`encode_signals`).
-    """
-    if m <= 0:
-        return n_max
-    return int(np.clip(budget_bytes // (4 * m), n_min, n_max))
 
 
 # --------------------------------------------------------------------------- figures
@@ -655,102 +519,11 @@ def copy_plotlyjs(dest: str | os.PathLike) -> Path:
     return dest
 
 
-# The page script. It mirrors LinkedView._apply / show_space / _insert_peak and decodes the
-# store as decode_signals does. A click while the button is down only becomes pending and
-# is committed on pointer-up if the pointer did not move (a rotation drag is not a click).
-_JS = r"""
-(function () {
-  var uid = "__UID__", root = document.getElementById(uid);
-  var P = window.Plotly;
-  if (!P) { root.textContent = "plotly.js is not loaded: no linked view."; return; }
-  var payload = JSON.parse(document.getElementById(uid + "-data").textContent);
-  var S = payload.store;
-  var sc = document.getElementById(uid + "-scatter");
-  var rs = document.getElementById(uid + "-response");
-  var A = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_", D = {};
-  for (var a = 0; a < 64; a++) D[A.charCodeAt(a)] = a;
-  function decode(s, lim) {
-    var n = s.length / 2, out = new Array(n), span = lim[1] > lim[0] ? lim[1] - lim[0] : 1;
-    for (var k = 0; k < n; k++)
-      out[k] = lim[0] + (D[s.charCodeAt(2 * k)] * 64 + D[s.charCodeAt(2 * k + 1)]) / 4095 * span;
-    return out;
-  }
-  function fmt(names, v) {
-    return names.map(function (n, j) { return n + "=" + Number(v[j].toPrecision(4)); }).join(", ");
-  }
-  function col(M, j) { return M.map(function (r) { return r[j]; }); }
-  var state = {selected: null, space: S.space};
-  function point(i) {
-    var M = state.space === "front" ? S.F : S.X;
-    return [[M[i][0]], [M[i][1]], [M[i][2]]];
-  }
-  function commit(i) {
-    state.selected = i;
-    var t = S.t.slice(), y = decode(S.y[i], S.ylim[i]), u = decode(S.u[i], S.ulim[i]);
-    var pk = S.peak[i], j = 0;
-    while (j < t.length && t[j] < pk[0]) j++;
-    var ty = t.slice(); ty.splice(j, 0, pk[0]); y.splice(j, 0, pk[1]);
-    P.update(rs, {x: [ty, [ty[0], ty[ty.length - 1]], t], y: [y, [1, 1], u]},
-             {"title.text": fmt(S.variable_names, S.X[i]) + "<br>" +
-                            fmt(S.objective_names, S.F[i])},
-             [0, 1, 2]);
-    var p = point(i);
-    P.restyle(sc, {x: [p[0]], y: [p[1]], z: [p[2]]}, [1]);
-    root.dataset.selected = String(i);
-    root.dispatchEvent(new CustomEvent("scmpaper:select", {detail: i}));
-  }
-  function setSpace(space) {
-    state.space = space;
-    var M = space === "front" ? S.F : S.X, L = S.labels[space];
-    P.update(sc, {x: [col(M, 0)], y: [col(M, 1)], z: [col(M, 2)]},
-             {"scene.xaxis.title.text": L[0], "scene.yaxis.title.text": L[1],
-              "scene.zaxis.title.text": L[2], "title.text": S.space_titles[space]}, [0]);
-    if (state.selected !== null) {
-      var p = point(state.selected);
-      P.restyle(sc, {x: [p[0]], y: [p[1]], z: [p[2]]}, [1]);
-    }
-    root.dataset.space = space;
-  }
-  var spaces = ["front", "set"];
-  payload.scatter.layout.updatemenus = [{type: "buttons", direction: "right", x: 0, y: 1.0,
-    xanchor: "left", yanchor: "bottom", active: spaces.indexOf(S.space), showactive: true,
-    buttons: spaces.map(function (s) {
-      return {label: s === "front" ? "Pareto front" : "Pareto set", method: "skip", args: [s]};
-    })}];
-  var down = null, pending = null, lastDrag = -1e9;
-  // commit after plotly's own mouse-up handling, not inside it (its redraw would re-emit)
-  function later(i) { setTimeout(function () { if (i !== state.selected) commit(i); }, 0); }
-  Promise.all([
-    P.newPlot(sc, payload.scatter.data, payload.scatter.layout, {responsive: false}),
-    P.newPlot(rs, payload.response.data, payload.response.layout, {responsive: false})
-  ]).then(function () {
-    sc.addEventListener("pointerdown", function (e) {
-      down = {x: e.clientX, y: e.clientY}; pending = null;
-    }, true);
-    window.addEventListener("pointerup", function (e) {
-      if (!down) return;
-      var moved = Math.hypot(e.clientX - down.x, e.clientY - down.y) > 5;
-      down = null;
-      if (moved) { pending = null; lastDrag = Date.now(); }
-      else if (pending !== null) { var i = pending; pending = null; later(i); }
-    }, true);
-    sc.on("plotly_click", function (ev) {
-      var pts = (ev && ev.points || []).filter(function (q) { return q.curveNumber === 0; });
-      if (!pts.length) return;
-      var i = pts[0].pointNumber;
-      // plotly re-emits the click when a redraw happens with the button still down: a
-      // click on the shown design changes nothing (this also ends that feedback loop)
-      if (i === state.selected) return;
-      if (down) pending = i;                       // decide on pointer-up
-      else if (Date.now() - lastDrag > 150) later(i);  // click reported after a quick release
-    });
-    sc.on("plotly_buttonclicked", function (ev) { setSpace(ev.button.args[0]); });
-    root.scmpaper = {select: commit, setSpace: setSpace, state: state, store: S};
-    root.dataset.ready = "1";
-    if (S.selected !== null) commit(S.selected);
-  });
-})();
-"""
+# The page script (scmpaper/static/linked_view.js, shipped as package data). It mirrors
+# LinkedView._apply / show_space / _insert_peak and decodes the store as decode_signals does.
+# A click while the button is down only becomes pending and is committed on pointer-up if the
+# pointer did not move (a rotation drag is not a click).
+_JS = (resources.files("scmpaper") / "static" / "linked_view.js").read_text(encoding="utf-8")
 
 __all__ = ["ENV_RENDER", "LinkedView", "copy_plotlyjs", "decode_signals", "display_grid",
            "encode_signals", "linked_view", "resolve_mode", "response_store",

@@ -1,4 +1,4 @@
-"""Tests of scmpaper.delay: CTA (4)-(5) against exact delay references.
+"""Tests of the scmpaper.delay package: CTA (4)-(5) against exact delay references.
 
 References used: the closed-form transfer function of a chain of lags, e^{-s tau},
 Lambert W roots checked by their residual, Newton roots of the quasi-polynomial
@@ -269,6 +269,68 @@ def test_cta_step_response_approaches_exact():
         sys = control.ss(Acl, Ebar, np.eye(1, Acl.shape[0]), 0)
         errs.append(np.abs(control.step_response(sys, t).outputs - exact).max())
     assert errs[1] < errs[0] < 0.1
+
+
+# ----------------------------------------------------------------------------- error curves
+
+
+def test_root_error_curve_analytic():
+    # eigenvalues -1 - 1/n and 5: the distance to the targets -1 and 5 is exactly 1/n
+    ns = np.array([1, 2, 4, 8])
+    err = d.root_error_curve(lambda n: np.diag([-1.0 - 1.0 / n, 5.0]), ns, [-1.0, 5.0])
+    np.testing.assert_allclose(err, 1.0 / ns, rtol=1e-12)
+    assert d.root_error_curve(lambda n: np.eye(2), [], [0.0]).shape == (0,)
+
+
+@pytest.mark.parametrize(("a", "b", "tau"), SCALAR_CASES[:2])
+def test_root_error_curve_rates_against_lambert(a, b, tau):
+    lead = d.lambert_roots(a, b, tau)[:1]
+    for scheme, power in (("upwind1", 1), ("upwind2", 2)):
+        err = d.root_error_curve(lambda n, s=scheme: d.cta_state_delay(a, b, tau, n, scheme=s),
+                                 [40, 80], lead)
+        # error x N^power is constant in the asymptotic range
+        assert err[0] * 40**power == pytest.approx(err[1] * 80**power, rel=0.1), scheme
+
+
+def test_feedback_root_error_curve():
+    # Abar = diag(-n, -2), Bbar = e1, Kx = [1, 0]: closed-loop eigenvalues -n - 1 and -2
+    err = d.feedback_root_error_curve(
+        lambda n: (np.diag([-float(n), -2.0]), np.array([[1.0], [0.0]]), None),
+        [1, 2, 3], [[1.0, 0.0]], [-2.0, -4.0])
+    np.testing.assert_allclose(err, [2.0, 1.0, 0.0], atol=1e-14)
+    # Chebyshev CTA of the PI loop against Newton roots started from a grid
+    kp, ki = 2.0, 1.5
+    exact = _exact_pi_roots(kp, ki)[:3]
+    err = d.feedback_root_error_curve(
+        lambda n: d.cta_input_delay_matrices(A18, B18, TAU, n, scheme="chebyshev"),
+        [5, 24], [[kp, ki]], exact)
+    assert err[1] < 1e-8 < err[0]
+
+
+def test_cta_spectral_abscissa_against_exact_roots():
+    gains = np.array(_near_boundary_pairs())
+    alpha = d.cta_spectral_abscissa(A18, B18, TAU, 30, gains, scheme="chebyshev")
+    exact = np.array([_exact_pi_roots(kp, ki)[0].real for kp, ki in gains])
+    assert alpha.shape == (gains.shape[0],)
+    np.testing.assert_allclose(alpha, exact, atol=1e-8)
+    np.testing.assert_array_equal(alpha < 0, d.pi_foptd_is_stable(K, T, TAU, *gains.T))
+    one = d.cta_spectral_abscissa(A18, B18, TAU, 30, gains[:1], scheme="chebyshev")
+    assert one.shape == (1,) and one[0] == pytest.approx(exact[0], abs=1e-8)
+    assert d.cta_spectral_abscissa(A18, B18, TAU, 5, np.zeros((0, 2))).shape == (0,)
+    with pytest.raises(ValueError, match="Kx"):
+        d.cta_spectral_abscissa(A18, B18, TAU, 5, [1.0, 2.0])
+    with pytest.raises(ValueError, match="one plant"):
+        d.cta_spectral_abscissa(np.stack([A18, A18]), B18, TAU, 5, gains)
+
+
+def test_package_reexports_submodules():
+    from scmpaper.delay import cta, pade, pi_foptd, roots, simulate
+
+    for mod in (cta, pade, pi_foptd, roots, simulate):
+        for name in mod.__all__:
+            assert getattr(d, name) is getattr(mod, name), name
+    assert sorted(d.__all__) == sorted({n for m in (cta, pade, pi_foptd, roots, simulate)
+                                        for n in m.__all__})
 
 
 # ----------------------------------------------------------------------------- bad input
