@@ -18,9 +18,9 @@
 # compares it with nothing. The usual tool for a three-objective design problem is an
 # evolutionary algorithm, so here both paper examples are solved again with pymoo's **NSGA-II**
 # and **MOEA/D** (its batched variant), each given **exactly as many objective evaluations as
-# SCM used**, over 10 seeds. Both are measured against a brute-force reference front: every
-# centre of a fine grid evaluated and filtered for non-dominance
-# (`scmpaper.groundtruth.brute_force`).
+# SCM used**, over 10 seeds (at the largest budget NSGA-II only, see the cost note below).
+# Both are measured against a brute-force reference front: every centre of a fine grid
+# evaluated and filtered for non-dominance (`scmpaper.groundtruth.brute_force`).
 #
 # *Quality indicators.* Objectives are normalised by the ideal and nadir points of the reference
 # front (0 and 1 on every axis). We report the hypervolume (HV) with the reference point
@@ -47,6 +47,8 @@ from scmpaper.problems import lqr_foptd, pid_oscillator
 SEEDS = range(10)
 ALGORITHMS = {"nsga2": "NSGA-II", "moead": "MOEA/D"}
 POP_SIZE = 100            # NSGA-II population; MOEA/D: 91 Das-Dennis directions (12 partitions)
+FULL_ALGORITHMS = {"nsga2": "NSGA-II"}  # at the full Sect. 4.2 budget, see the cost note
+FULL_POP_SIZE = 1000      # about budget / 150: ~157 generations of 1,000 at 157,001 evaluations
 REF_POINT = np.full(3, 1.1)
 GRID_41 = (40, 60, 20)    # reference grid for Sect. 4.1: the paper's 20 x 30 x 10, 2x finer
 lqr, pid = lqr_foptd(), pid_oscillator()
@@ -75,32 +77,50 @@ for name, run in (("Sect. 4.1", scm41), ("Sect. 4.2, first round", scm42_first),
 # ## The evolutionary runs
 #
 # Every run has an explicit seed, so the notebook is deterministic. Ten seeds per algorithm run
-# at SCM's budget of Sect. 4.1 and at the budget of SCM's first round on Sect. 4.2. At the full
-# budget of the refined Sect. 4.2 run (157,011 evaluations) one pymoo run costs about 30 s on
-# this machine — pymoo's bookkeeping costs about 0.15 ms per evaluated design, ten times the
-# objective itself — so that comparison uses **one seed per algorithm** (ten would take about
-# ten minutes; set `FULL_SEEDS = range(10)` to run them). The runs go to two worker processes
-# (each builds its problem: a python-control system does not pickle), and the brute-force
-# references are computed meanwhile.
+# at SCM's budget of Sect. 4.1 and at the budget of SCM's first round on Sect. 4.2, with a
+# population of 100 (MOEA/D: 91; 43 to 66 generations).
+#
+# *The full budget of the refined Sect. 4.2 run (157,001 evaluations).* A population of 100
+# would mean 1,570 generations; there NSGA-II uses a population scaled with the budget,
+# **1,000 (about budget / 150, so 157 generations)**, a common choice for a large budget: the
+# same evaluations spread over a wider population rather than over ten times as many
+# generations. Ten seeds, as at the smaller budgets. pymoo's cost is per evaluated design,
+# though, not per generation — its `Individual` bookkeeping costs about 0.06–0.08 ms per design
+# for NSGA-II even at a population of 1,000 (about 75 ms a generation, of which the objective
+# is about 15 ms), so one such run still takes 12–18 s of CPU here. MOEA/D is slower and cannot
+# be sped up this way: pymoo replaces its neighbours one offspring at a time in Python, about
+# 0.16 ms per design whatever the population (25–40 s a run). NSGA-III at a population of 1,000
+# is no faster than NSGA-II (about 15 s a run) and SMS-EMOA much slower (about 30 s: its
+# survival removes one design at a time). Ten seeds of a second algorithm would add 2–6
+# minutes of CPU to a notebook that already keeps both cores busy for about 2 minutes, so at
+# the full budget **only NSGA-II runs, 10 seeds** (add `"moead": "MOEA/D"` to
+# `FULL_ALGORITHMS` to run it too). These runs also drop the infeasibility constraint of
+# `baseline.PymooProblem` (`constraint=False`): no design of the Sect. 4.2 box met so far has a
+# non-finite objective (none of the 1.48 million reference centres below), so the constraint is
+# idle — a run with it gave the identical front — while pymoo's feasibility split costs 20 % of
+# its time; a non-finite design would still rank last through its penalty.
+#
+# The runs go to two worker processes (each builds its problem: a python-control system does not
+# pickle), the longest first, and the brute-force references are computed meanwhile.
 
 # %%
-FULL_SEEDS = range(1)
 jobs = {}
 pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn"))
 
 
-def submit(key, build, alg, budget, seed, n_history):
+def submit(key, build, alg, budget, seed, n_history, **options):
     jobs[key, alg, seed] = pool.submit(baseline.run_moea_built, build, alg, budget, seed,
-                                       pop_size=POP_SIZE, n_history=n_history)
+                                       n_history=n_history, **options)
 
 
-for alg in ALGORITHMS:  # longest first
-    for s in FULL_SEEDS:
-        submit("42full", pid_oscillator, alg, budget42, s, 5)
+for alg in FULL_ALGORITHMS:  # longest first
+    for s in SEEDS:
+        submit("42full", pid_oscillator, alg, budget42, s, 4, pop_size=FULL_POP_SIZE,
+               constraint=False)
 for alg in ALGORITHMS:
     for s in SEEDS:
-        submit("42first", pid_oscillator, alg, budget42_first, s, 6)
-        submit("41", lqr_foptd, alg, budget41, s, 6)
+        submit("42first", pid_oscillator, alg, budget42_first, s, 6, pop_size=POP_SIZE)
+        submit("41", lqr_foptd, alg, budget41, s, 6, pop_size=POP_SIZE)
 
 truth41 = groundtruth.brute_force(lqr.evaluate, lqr.bounds, GRID_41)
 fine42 = scm42.result.grid.divisions.tolist()
@@ -117,7 +137,6 @@ print(f"SCM: Sect. 4.1 {scm41.seconds:.2f} s, Sect. 4.2 {scm42.seconds:.2f} s")
 
 # %%
 runs = {key: fut.result() for key, fut in jobs.items()}  # (X, F, history) per job
-pool.shutdown()
 print(len(runs), "evolutionary runs done")
 
 # %% [markdown]
@@ -125,7 +144,9 @@ print(len(runs), "evolutionary runs done")
 #
 # The HV is computed with `moocore` (exact, the library pymoo itself calls; it agrees with
 # `scmpaper.indicators.hypervolume`, see `tests/test_baseline.py`), IGD+ with `moocore` too —
-# both in C, which matters for fronts of tens of thousands of points.
+# both in C, which matters for fronts of tens of thousands of points (a full-budget NSGA-II
+# archive holds about 90,000). IGD+ costs about 2 s on such a front, so the IGD+ of every
+# checkpoint of every run is computed in the two worker processes.
 
 
 # %%
@@ -140,19 +161,34 @@ class Reference:
     def scale(self, F):
         return indicators.normalise(F, self.ideal, self.nadir)
 
+    def scale_finite(self, F):
+        """The finite rows of a front, normalised."""
+        return self.scale(F[np.all(np.isfinite(F), axis=1)])
+
+    def hv_ratio(self, A):
+        """HV of a normalised front as a ratio to the reference front's."""
+        return moocore.hypervolume(A, ref=REF_POINT) / self.hv
+
     def quality(self, F):
         """(HV ratio, IGD+) of a front in the normalised objectives."""
-        A = self.scale(F[np.all(np.isfinite(F), axis=1)])
-        return (moocore.hypervolume(A, ref=REF_POINT) / self.hv,
-                moocore.igd_plus(A, ref=self.front))
+        A = self.scale_finite(F)
+        return self.hv_ratio(A), moocore.igd_plus(A, ref=self.front)
 
 
 ref41, ref42 = Reference(truth41), Reference(truth42)
 refs = {"41": ref41, "42first": ref42, "42full": ref42}
 # (HV ratio, IGD+) at every checkpoint of every run, computed once; the last checkpoint is the
-# run's final front.
-quality = {key: np.array([refs[key[0]].quality(F) for _, F in hist])
-           for key, (_, _, hist) in runs.items()}
+# run's final front. HV here, IGD+ in the workers (largest fronts first).
+scaled = {key: [refs[key[0]].scale_finite(F) for _, F in hist]
+          for key, (_, _, hist) in runs.items()}
+order = sorted(((key, j) for key in scaled for j in range(len(scaled[key]))),
+               key=lambda kj: -scaled[kj[0]][kj[1]].shape[0])
+igd_jobs = {kj: pool.submit(moocore.igd_plus, scaled[kj[0]][kj[1]], ref=refs[kj[0][0]].front)
+            for kj in order}
+quality = {key: np.array([(refs[key[0]].hv_ratio(A), igd_jobs[key, j].result())
+                          for j, A in enumerate(fronts)])
+           for key, fronts in scaled.items()}
+pool.shutdown()
 for name, r in (("Sect. 4.1", ref41), ("Sect. 4.2", ref42)):
     print(f"{name}: ideal {np.round(r.ideal, 4).tolist()}  nadir {np.round(r.nadir, 4).tolist()}"
           f"  HV of the reference front {r.hv:.5f}")
@@ -172,7 +208,7 @@ def summary(values):
     return med, q3 - q1
 
 
-def table(ref, scm_rows, key):
+def table(ref, scm_rows, key, algorithms=ALGORITHMS):
     """Rows (method, evaluations, front size, HV ratio, IGD+) as text, MOEAs as median [IQR]."""
     lines = [f"{'method':22s} {'evals':>7s} {'points':>7s}  {'HV / HV_ref':>20s}  "
              f"{'IGD+':>22s}"]
@@ -180,7 +216,7 @@ def table(ref, scm_rows, key):
         hv, igd = ref.quality(res.pareto_front)
         lines.append(f"{name:22s} {res.n_evaluations:7d} {res.n_pareto:7d}  {hv:20.5f}  "
                      f"{igd:22.3e}")
-    for alg, label in ALGORITHMS.items():
+    for alg, label in algorithms.items():
         keys = [k for k in runs if k[0] == key and k[1] == alg]
         q = np.array([quality[k][-1] for k in keys])
         n_pts = np.median([runs[k][1].shape[0] for k in keys])
@@ -214,7 +250,7 @@ print(table(ref41, [("SCM 20x30x10", scm41.result)], "41"))
 print("at the budget of SCM's first round")
 print(table(ref42, [("SCM 30x18x8", scm42_first.result)], "42first"))
 print("\nat the budget of the refined SCM run")
-print(table(ref42, [("SCM + 7x7x7", scm42.result)], "42full"))
+print(table(ref42, [("SCM + 7x7x7", scm42.result)], "42full", FULL_ALGORITHMS))
 cmp = groundtruth.compare(scm42.result.cells, scm42.result.pareto_front, truth42)
 print(f"\nSCM refined vs the reference cells: recall {cmp['recall']:.4f}, "
       f"precision {cmp['precision']:.4f}")
@@ -223,15 +259,15 @@ print(f"\nSCM refined vs the reference cells: recall {cmp['recall']:.4f}, "
 # ## Quality against evaluations
 #
 # For the MOEAs, the archive's quality at checkpoints of each run (median and IQR band over the
-# seeds; a single line for the one-seed full-budget runs); for SCM, after the first round and
-# after the refinement.
+# seeds; dashed: NSGA-II at the full budget with its population of 1,000); for SCM, after the
+# first round and after the refinement.
 
 
 # %%
-def curves(key):
+def curves(key, algorithms=ALGORITHMS):
     """Per algorithm: evaluations (c,), HV ratios and IGD+ (seeds, c)."""
     out = {}
-    for alg in ALGORITHMS:
+    for alg in algorithms:
         keys = [k for k in runs if k[0] == key and k[1] == alg]
         n = np.array([c for c, _ in runs[keys[0]][2]])
         q = np.array([quality[k] for k in keys])
@@ -266,7 +302,8 @@ def series(*parts):
 
 
 s41 = series((curves("41"), "", "-"))
-s42 = series((curves("42first"), "", "-"), (curves("42full"), f" ({len(FULL_SEEDS)} seed)", "--"))
+s42 = series((curves("42first"), "", "-"),
+             (curves("42full", FULL_ALGORITHMS), f", population {FULL_POP_SIZE}", "--"))
 fig, axes = plt.subplots(2, 2, figsize=(12, 7), layout="constrained")
 plot_quality(axes[0, 0], axes[1, 0], s41, "Sect. 4.1")
 plot_quality(axes[0, 1], axes[1, 1], s42, "Sect. 4.2")
@@ -280,15 +317,10 @@ axes[0, 1].legend(fontsize=8)
 plt.show()
 
 # %% [markdown]
-# In Sect. 4.2 the dashed full-budget run of seed 0 starts exactly like the seed-0 short run
-# (same seed, same algorithm), so up to 4,320 evaluations it is one of the ten lines the band
-# summarises.
-
-# %% [markdown]
 # ## The fronts side by side, zoomed on the fine structure
 #
 # The $t_p$–$e_{IAE}$ projection at small $t_p$: reference front (grey), SCM, and seed 0 of each
-# MOEA at the full budget.
+# MOEA (Sect. 4.1) or of NSGA-II at the full budget (Sect. 4.2).
 
 
 # %%
@@ -311,7 +343,7 @@ side_by_side(truth41, {"SCM": scm41.result.pareto_front,
                        **{ALGORITHMS[a]: runs["41", a, 0][1] for a in ALGORITHMS}},
              (0.82, 1.23), (0.640, 0.675), "Sect. 4.1: t_p vs e_IAE, t_p <= 1.2 s")
 side_by_side(truth42, {"SCM": scm42.result.pareto_front,
-                       **{ALGORITHMS[a]: runs["42full", a, 0][1] for a in ALGORITHMS}},
+                       **{label: runs["42full", a, 0][1] for a, label in FULL_ALGORITHMS.items()}},
              (0.093, 0.115), (0.044, 0.10), "Sect. 4.2: t_p vs e_IAE, t_p <= 0.115 s")
 
 # %% [markdown]
@@ -331,12 +363,19 @@ side_by_side(truth42, {"SCM": scm42.result.pareto_front,
 # * **Sect. 4.2 at the refined run's budget** (about 157,000 evaluations). SCM reproduces the
 #   brute-force front of its own 210 × 126 × 56 grid almost exactly (recall 0.999, precision 1,
 #   IGD+ about 4e-8) with about a tenth of the brute force's 1.48 million evaluations: refining
-#   only the cells the first round kept loses almost nothing on this problem. The MOEAs with the
-#   same budget end two to three orders of magnitude further from the reference front in IGD+
-#   (about 4e-5 to 9e-5); MOEA/D covers a little *more* hypervolume (it is not tied to cell
-#   centres), NSGA-II a little less. The zoom shows where: NSGA-II samples the fine structure at
-#   small $t_p$ more sparsely, MOEA/D hardly reaches the smallest $t_p$ at all. With one seed per
-#   algorithm at this budget (see the cost note above), these MOEA numbers carry no spread.
+#   only the cells the first round kept loses almost nothing on this problem. NSGA-II with the
+#   same budget (population 1,000, 10 seeds) ends about three orders of magnitude further from
+#   the reference front in IGD+ (median 3.5e-5, IQR 7e-6), although its
+#   archive holds four times as many non-dominated designs (about 88,000) and covers as much
+#   hypervolume (HV ratio 1.00005, IQR 5e-5: slightly above the grid's, as a continuous
+#   optimiser can be). The zoom shows that NSGA-II reaches the smallest $t_p$ and the lower edge
+#   of the front; its IGD+ is larger because its designs are not the reference grid's centres,
+#   and a reference centre counts as covered (IGD+ distance 0) only when a design dominates it,
+#   whereas SCM returns those very centres. Its IGD+ is still falling at the end of the budget
+#   (dashed line: 1.3e-4 at 30,000 evaluations). At this budget MOEA/D is not run
+#   (see the cost note above); at the first round's budget, where it was the better MOEA in
+#   IGD+, NSGA-II with the larger population is worse than with 100 (the dashed line lies above
+#   the solid one up to 4,320 evaluations), the usual price of a wide population early on.
 #
 # Caveats, so that neither side's win is overstated: the Sect. 4.2 reference lives on SCM's own
 # grid, which IGD+ rewards; the normalisation by a nadir at $t_p = T_{ss}$ makes both indicators

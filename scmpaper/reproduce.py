@@ -300,15 +300,15 @@ def compare(run: Run, truth: groundtruth.GroundTruth) -> dict[str, float]:
 def format_comparison(comparison: dict[str, dict[str, float]],
                       truth: groundtruth.GroundTruth) -> str:
     """Table of SCM runs against the ground truth."""
-    lines = [f"{'':18} {'cells':>7} {'found':>14} {'truly ND':>15} {'IGD':>8} {'Hausdorff':>9} "
+    lines = [f"{'':18} {'cells':>7} {'found':>14} {'truly ND':>16} {'IGD':>8} {'Hausdorff':>9} "
              f"{'evaluations':>12}"]
-    lines.append(f"{'brute force':18} {truth.cells.size:>7} {'all':>14} {'all':>15} "
+    lines.append(f"{'brute force':18} {truth.cells.size:>7} {'all':>14} {'all':>16} "
                  f"{0:>8.4f} {0:>9.4f} {truth.n_evaluations:>12}")
     for name, c in comparison.items():
         found = round(c["recall"] * truth.cells.size)
         true = round(c["precision"] * c["n_cells"])
         lines.append(f"{name:18} {c['n_cells']:>7} {found:>6} ({100 * c['recall']:5.1f}%) "
-                     f"{true:>6} ({100 * c['precision']:6.2f}%) {c['igd']:>8.4f} "
+                     f"{true:>6} ({100 * c['precision']:7.3f}%) {c['igd']:>8.4f} "
                      f"{c['hausdorff']:>9.4f} {c['n_evaluations']:>12}")
     lines.append("found: true non-dominated cells in the result; truly ND: result cells that are\n"
                  "truly non-dominated; distances in objectives normalised by the true front's "

@@ -298,6 +298,8 @@ def solve(fun: Callable[[np.ndarray], np.ndarray],
         ``chunk_size`` or ``executor``, all before any evaluation; and if ``fun``, called on
         one centre first, does not return shape (1, k).
     """
+    if not callable(fun):
+        raise ValueError(f"fun must be a callable mapping (n, q) to (n, k); got {type(fun)!r}")
     bounds = as_bounds(bounds)
     grid = CellGrid(bounds, divisions)
     factors = [_as_counts(f, grid.q, "refine") for f in refine]

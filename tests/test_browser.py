@@ -12,6 +12,8 @@ The page under test is chosen by the ``page_under_test`` fixture alone.
 
 from __future__ import annotations
 
+import os
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -142,6 +144,8 @@ def test_click_a_point_shows_its_response_offline(page_under_test, tmp_path):
             page.mouse.move(5, 5)
             shot = tmp_path / "linked-view.png"
             view.screenshot(path=str(shot))
+            if os.environ.get("SCMPAPER_SCREENSHOT"):  # refresh the README's picture
+                shutil.copy(shot, os.environ["SCMPAPER_SCREENSHOT"])
         finally:
             browser.close()
     elapsed = time.perf_counter() - t0

@@ -321,3 +321,8 @@ def test_result_object(capsys):
     assert r.fun_seconds <= sum(x.seconds for x in r.rounds)
     assert r.grid == CellGrid(problem.bounds, (20, 20))
     assert "SCM round" in capsys.readouterr().err
+
+
+def test_fun_must_be_callable():
+    with pytest.raises(ValueError, match="fun"):
+        solve(np.ones(3), [[0, 1], [0, 1]], (4, 4), progress=False)
