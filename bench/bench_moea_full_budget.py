@@ -124,9 +124,9 @@ def main() -> None:
     pool.shutdown()
 
     hv, ig = ref.quality(scm42.result.pareto_front)
-    lines = [f"{'method':26s} {'evals':>7s} {'points':>7s}  {'HV / HV_ref':>20s}  "
+    lines = [f"{'method':28s} {'evals':>7s} {'points':>7s}  {'HV / HV_ref':>20s}  "
              f"{'IGD+':>22s}  {'s/run':>10s}",
-             f"{'SCM 30x18x8 + 7x7x7':26s} {budget:7d} {scm42.result.n_pareto:7d}  "
+             f"{'SCM 30x18x8 + 7x7x7':28s} {budget:7d} {scm42.result.n_pareto:7d}  "
              f"{hv:20.5f}  {ig:22.3e}  {scm42.seconds:10.2f}"]
     for alg, label in LABELS.items():
         keys = [k for k in runs if k[0] == alg]
@@ -135,7 +135,7 @@ def main() -> None:
         n_pts = np.median([runs[k][0].shape[0] for k in keys])
         secs = np.median([runs[k][1] for k in keys])
         name = f"{label} pop {settings[alg][0]} ({len(keys)} seeds)"
-        lines.append(f"{name:26s} {budget:7d} {n_pts:7.0f}  {hv_m:9.5f} [{hv_i:8.5f}]  "
+        lines.append(f"{name:28s} {budget:7d} {n_pts:7.0f}  {hv_m:9.5f} [{hv_i:8.5f}]  "
                      f"{ig_m:10.3e} [{ig_i:9.2e}]  {secs:10.1f}")
     print("\nmedian [IQR] over the seeds for the MOEAs; s/run: median wall seconds per run")
     print("\n".join(lines))

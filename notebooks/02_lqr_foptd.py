@@ -142,7 +142,7 @@ plt.show()
 # NBVAL_IGNORE_OUTPUT
 shown = reproduce.view_subset(res.pareto_front)
 views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="t_p",
-                  selected=0, title="Sect. 4.1: Pareto front (click a point)")
+                  selected=0, t_max=3.0, title="Sect. 4.1: Pareto front (click a point)")
 
 # %% [markdown]
 # ## Fig. 3: the dominant closed-loop poles over the Pareto set

@@ -116,7 +116,7 @@ plt.show()
 # NBVAL_IGNORE_OUTPUT
 shown = reproduce.view_subset(res.pareto_front, 6000)
 views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="M_p",
-                  selected=0, title="Sect. 4.2: Pareto front (click a point)")
+                  selected=0, t_max=2.0, title="Sect. 4.2: Pareto front (click a point)")
 
 # %% [markdown]
 # ## The fine structure of the front, and where it comes from

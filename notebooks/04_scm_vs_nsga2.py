@@ -376,6 +376,11 @@ side_by_side(truth42, {"SCM": scm42.result.pareto_front,
 #   (see the cost note above); at the first round's budget, where it was the better MOEA in
 #   IGD+, NSGA-II with the larger population is worse than with 100 (the dashed line lies above
 #   the solid one up to 4,320 evaluations), the usual price of a wide population early on.
+#   Run outside the notebook with 10 seeds (`bench/bench_moea_full_budget.py`, section "SCM
+#   against MOEAs at the full budget, 10 seeds" of `BENCHMARKS.md`), MOEA/D with its 91
+#   directions ends at HV ratio 1.00020 (IQR 1e-5) and IGD+ 4.4e-5 (IQR 6e-6): a little more
+#   hypervolume than NSGA-II, a slightly worse IGD+, and like it three orders of magnitude
+#   above SCM in IGD+.
 #
 # Caveats, so that neither side's win is overstated: the Sect. 4.2 reference lives on SCM's own
 # grid, which IGD+ rewards; the normalisation by a nadir at $t_p = T_{ss}$ makes both indicators

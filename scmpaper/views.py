@@ -187,7 +187,7 @@ class LinkedView:
                  color: str | None = None, title: str | None = None, mode: str = "auto",
                  space: str = "front", selected: int | None = None,
                  max_bytes: int = 4_500_000, n_samples: int | None = None,
-                 gesture_timeout: float = 2.0,
+                 gesture_timeout: float = 2.0, t_max: float | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.mode = resolve_mode(mode)
         X = np.asarray(pareto_set, dtype=float)
@@ -210,6 +210,8 @@ class LinkedView:
             raise ValueError(f"space must be 'front' or 'set'; got {space!r}")
         if selected is not None and not 0 <= selected < X.shape[0]:
             raise ValueError(f"selected must be in [0, {X.shape[0]}); got {selected}")
+        if t_max is not None and not (np.isfinite(t_max) and t_max > 0):
+            raise ValueError(f"t_max must be a finite time > 0; got {t_max!r}")
         self.problem, self.X, self.F, self.color, self.space = problem, X, F, color, space
         self.names = var + obj
         self.selected: int | None = None
@@ -227,6 +229,8 @@ class LinkedView:
                                        title, space)
         self._title = title
         self.response = _response_figure(widget, "Click a point to see its step response")
+        if t_max is not None:  # the time window shown; the whole response is still stored
+            self.response.update_xaxes(range=[0.0, float(t_max)])
         if widget:
             self._wire_widget()
         if selected is not None:
@@ -454,9 +458,10 @@ def linked_view(problem: Any, pareto_set: np.ndarray, pareto_front: np.ndarray, 
         See the module docstring.
     **kwargs
         ``space`` ("front" or "set", the view shown first), ``selected`` (index shown
-        first), ``max_bytes`` (size budget of the HTML fragment without plotly.js,
-        default 4.5 MB), ``n_samples`` (display samples per response, default from
-        the budget, at most 300), ``gesture_timeout`` (s, widget mode).
+        first), ``t_max`` (end of the time window of the response plot, s), ``max_bytes``
+        (size budget of the HTML fragment without plotly.js, default 4.5 MB), ``n_samples``
+        (display samples per response, default from the budget, at most 300),
+        ``gesture_timeout`` (s, widget mode).
 
     Returns
     -------

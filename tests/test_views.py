@@ -246,3 +246,16 @@ def test_pid_oscillator_view_shows_the_paper_design():
     live = views.linked_view(problem, X, F, mode="widget")
     live.select(1)
     np.testing.assert_allclose(live.response.data[0].y, problem.response(X[1]).y)
+
+
+def test_time_window_of_the_response_plot():
+    from scmpaper.problems import pid_oscillator
+
+    problem = pid_oscillator()
+    X = np.array([[40.0, 2.8796, 1.9792], [49.0, 20.0, 1.9]])
+    view = views.linked_view(problem, X, problem.evaluate(X), mode="html", selected=0,
+                             t_max=2.0)
+    assert tuple(view.response.layout.xaxis2.range) == (0.0, 2.0)
+    assert view.response.data[0].x[-1] == pytest.approx(problem.t_final)  # all stored
+    with pytest.raises(ValueError, match="t_max"):
+        views.linked_view(problem, X, problem.evaluate(X), mode="html", t_max=-1.0)
