@@ -15,6 +15,9 @@
 # %% [markdown]
 # # Section 2.1: time-delayed linear control systems
 #
+# *In one line:* the continuous time approximation of a control delay, built step by step and
+# checked against exact roots (Lambert W), exact responses and the exact stability boundary.
+#
 # Hernández et al. (2013), Sect. 2.1, remove the control delay of
 #
 # $$\dot{\mathbf x}(t) = \mathbf A \mathbf x(t) + \mathbf B \mathbf u(t-\tau), \qquad

@@ -14,6 +14,9 @@
 # %% [markdown]
 # # Section 4.1 — LQR weights as design parameters: a first order plant with a 0.5 s delay
 #
+# *In one line:* Figs. 1–4 recomputed on the paper's full grid in a fraction of a second, with a
+# brute-force check of the Pareto set and the paper's numbers explained.
+#
 # The paper's first example (Hernández et al. 2013, Sect. 4.1, Figs. 1–4) designs a *digital*
 # LQR controller for the first order plus time delay plant (17), augmented with the integral
 # of the tracking error (18). The design parameters are the LQR weights

@@ -14,6 +14,9 @@
 # %% [markdown]
 # # Section 4.2 — PID gains as design parameters: a lightly damped oscillator
 #
+# *In one line:* Figs. 5–8 recomputed with the 7 × 7 × 7 refinement in seconds, the "fine
+# structure" of the front explained, and SCM checked against all 1.48 million cells.
+#
 # The paper's second example (Hernández et al. 2013, Sect. 4.2, Figs. 5–8) tunes the gains
 # $\mathbf{k} = [k_p, k_i, k_d]$ of the PID law (24) — derivative on the output — for the
 # oscillator (23) with $\omega_n = 5$, $\zeta = 0.01$, over the box (25), minimising the peak

@@ -14,6 +14,9 @@
 # %% [markdown]
 # # Design your own controller: a DC motor speed loop with four objectives
 #
+# *In one line:* the method on a plant of your own: a DC motor, a filtered PID, four objectives
+# including the phase margin, and one design chosen and checked.
+#
 # The paper's method does not care which plant or which objectives it is given: the simple
 # cell mapping (SCM) needs a box of design parameters and a vectorised function returning the
 # objectives. This notebook uses the package on a plant that is not in the paper, the DC motor

@@ -82,7 +82,10 @@ def read_notebook(path: str | os.PathLike):
 
 
 def notebook_summary(nb) -> tuple[str, str]:
-    """Title (first markdown heading) and summary (first paragraph after it) of a notebook."""
+    """Title (first markdown heading) and summary (first paragraph after it) of a notebook.
+
+    A leading ``*In one line:*`` marker of that paragraph is dropped from the summary.
+    """
     title, summary = "", ""
     for cell in nb.cells:
         if cell.cell_type != "markdown":
@@ -95,7 +98,7 @@ def notebook_summary(nb) -> tuple[str, str]:
                 summary = " ".join(line.strip() for line in block.splitlines())
         if title and summary:
             break
-    return title, summary
+    return title, re.sub(r"^\*In one line:\*\s*", "", summary)
 
 
 def execute_notebook(nb, cwd: str | os.PathLike, timeout: int = 1800,

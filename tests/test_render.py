@@ -79,3 +79,13 @@ def test_atomic_write_replaces_whole_file(tmp_path):
     render.atomic_write(target, "new")
     assert target.read_text() == "new"
     assert [p.name for p in tmp_path.iterdir()] == ["a.html"]
+
+
+def test_summary_is_the_lead_paragraph_without_its_marker():
+    import nbformat
+
+    from scmpaper.render import notebook_summary
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(
+        "# Title\n\n*In one line:* the short\nstory.\n\nLonger text.")])
+    assert notebook_summary(nb) == ("Title", "the short story.")
