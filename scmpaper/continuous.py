@@ -640,14 +640,25 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     return out
 
 
+def stable_poles(lam: np.ndarray) -> np.ndarray:
+    """Rows of eigenvalues ``lam`` (n, s) of a stable continuous loop, (n,) bool.
+
+    Stable means ``max Re lambda < -1e-9 max(1, max |lambda|)``: a pole on (or within
+    rounding of) the imaginary axis counts as unstable. Non-finite rows are unstable.
+    """
+    lam = np.asarray(lam)
+    if lam.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    with np.errstate(invalid="ignore"):
+        scale = np.maximum(1.0, np.abs(lam).max(axis=1))
+        return np.all(np.isfinite(lam), axis=1) & (lam.real.max(axis=1) < -_STAB_TOL * scale)
+
+
 def _block_objectives(A, B, C, D, T: float, r: float) -> np.ndarray:
     """:func:`step_objectives` of one block of validated rows."""
     out = np.full((A.shape[0], 3), np.inf)
     lam, g, trusted = _modal(A, B, C)
-    finite = np.all(np.isfinite(lam), axis=1)
-    with np.errstate(invalid="ignore"):
-        scale = np.maximum(1.0, np.abs(lam).max(axis=1))
-        stable = finite & (lam.real.max(axis=1) < -_STAB_TOL * scale)
+    stable = stable_poles(lam)
     with np.errstate(all="ignore"):
         rows = np.flatnonzero(stable & trusted)
         if rows.size:

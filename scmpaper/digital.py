@@ -279,6 +279,14 @@ def step_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, n_steps: int) -> 
     return out
 
 
+def stable_poles(lam: np.ndarray, tol: float = STABILITY_TOL) -> np.ndarray:
+    """Rows of eigenvalues ``lam`` (n, s) of a stable discrete loop: spectral radius < 1 - tol."""
+    lam = np.asarray(lam)
+    if lam.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    return np.abs(lam).max(axis=1) < 1.0 - tol
+
+
 def _stable(A: np.ndarray, P: np.ndarray, L: int, tol: float) -> np.ndarray:
     """Rows with spectral radius < 1 - tol.
 
@@ -290,8 +298,7 @@ def _stable(A: np.ndarray, P: np.ndarray, L: int, tol: float) -> np.ndarray:
         ok = np.isfinite(norm) & (norm < (1.0 - tol) ** L)
     rest = np.flatnonzero(~ok)
     if rest.size:
-        rho = np.abs(np.linalg.eigvals(A[rest])).max(axis=1)
-        ok[rest] = rho < 1.0 - tol
+        ok[rest] = stable_poles(np.linalg.eigvals(A[rest]), tol)
     return ok
 
 

@@ -344,8 +344,7 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
         vals = np.full((n, len(sampled)), np.inf)
-        rho = np.abs(np.linalg.eigvals(loops.A)).max(axis=1) if n else np.zeros(0)
-        ok = np.flatnonzero(rho < 1.0 - digital.STABILITY_TOL)
+        ok = np.flatnonzero(digital.stable_poles(np.linalg.eigvals(loops.A)))
         if ok.size:
             A, B, C = loops.A[ok], loops.B[ok], loops.C[ok]
             y = digital.step_response(A, B, C, n_steps)
@@ -362,12 +361,10 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
 
 
 def continuous_stable(A: np.ndarray) -> np.ndarray:
-    """Rows of a batch A (n, s, s) with max Re lambda < -1e-9 max(1, max |lambda|)."""
+    """Rows of a batch A (n, s, s) of stable continuous loops (:func:`continuous.stable_poles`)."""
     if A.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    lam = np.linalg.eigvals(A)
-    scale = np.maximum(1.0, np.abs(lam).max(axis=1))
-    return lam.real.max(axis=1) < -1e-9 * scale
+    return continuous.stable_poles(np.linalg.eigvals(A))
 
 
 # -------------------------------------------------------------- frequency domain

@@ -247,8 +247,8 @@ class PIDProblem(Problem):
         parts = obj.continuous_time_objectives(loops, names, t_final=self.t_final,
                                                n_samples=self.n_samples)
         if any(obj.REGISTRY[nm].domain == "frequency" for nm in names):
-            stable = obj.continuous_stable(loops.A)
             lam = np.linalg.eigvals(loops.A)
+            stable = continuous.stable_poles(lam)
             parts.update(obj.frequency_objectives(
                 lambda rows, w: self.loop_response(X[rows], w, pointwise=True),
                 lambda w: self.loop_response(X, w), names, stable, self.omega,
@@ -363,7 +363,7 @@ class LQRDelayProblem(Problem):
         if any(obj.REGISTRY[nm].domain == "frequency" for nm in names):
             K = -loops.Cu
             lam = np.linalg.eigvals(loops.A)
-            stable = np.abs(lam).max(axis=1) < 1.0 - digital.STABILITY_TOL
+            stable = digital.stable_poles(lam)
             parts.update(obj.frequency_objectives(
                 lambda rows, w: np.einsum("ps,ps->p", K[rows], self._loop_basis(w)),
                 lambda w: K @ self._loop_basis(w).T, names, stable, self.omega,

@@ -362,3 +362,9 @@ def test_negative_reference_by_linearity():
     t = np.linspace(0.0, 20.0, 200_001)
     y = -2 * continuous.step_response(loops.A, loops.B, loops.C, loops.D, t)
     assert abs(t[np.argmin(y[1])] - neg[1, 0]) < 2e-4
+
+
+def test_stable_poles_rule():
+    lam = np.array([[-1.0, -2.0], [-1.0, 1e-12], [-1.0 + 5j, -1.0 - 5j], [np.nan, -1.0]])
+    np.testing.assert_array_equal(continuous.stable_poles(lam), [True, False, True, False])
+    assert continuous.stable_poles(np.zeros((0, 2))).shape == (0,)

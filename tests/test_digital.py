@@ -274,3 +274,11 @@ def test_step_objectives_empty_and_bad_input():
     with pytest.raises(ValueError, match="A"):
         digital.step_objectives(np.full((1, 2, 2), np.nan), np.ones((1, 2)), np.ones((1, 2)),
                                 dt=0.1, n_steps=10)
+
+
+def test_stable_poles_rule():
+    from scmpaper import digital
+
+    lam = np.array([[0.5, 0.0], [0.999, -1.0], [0.3 + 0.9j, 0.3 - 0.9j]])
+    np.testing.assert_array_equal(digital.stable_poles(lam), [True, False, True])
+    assert digital.stable_poles(np.zeros((0, 2))).shape == (0,)
