@@ -47,7 +47,8 @@ def strip_for_reference(nb):
     The saved widget state (the live linked views, megabytes each) goes too.
     """
     nb.metadata.pop("widgets", None)
-    for cell in nb.cells:
+    for i, cell in enumerate(nb.cells):
+        cell.id = f"cell-{i:03d}"  # stable ids: a refreshed reference diffs only where it moved
         cell.metadata.pop("execution", None)
         if cell.cell_type != "code":
             continue
