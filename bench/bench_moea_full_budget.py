@@ -18,8 +18,7 @@ computes the brute-force reference front on SCM's final 210 x 126 x 56 grid.
 Indicators as in the notebook: objectives normalised by the ideal and nadir of the reference
 front, hypervolume (``moocore``) with reference point (1.1, 1.1, 1.1) as a ratio to the
 reference front's, and IGD+ (``moocore``) against the normalised reference front. The
-notebook's ``Reference`` class and ``summary`` function live in the notebook, not the package,
-so they are replicated here (:class:`Reference`, :func:`summary`).
+notebook and this script share :mod:`scmpaper.quality` (``ReferenceFront``, ``median_iqr``).
 
 Usage::
 
@@ -39,42 +38,11 @@ from concurrent.futures import ProcessPoolExecutor
 import moocore
 import numpy as np
 
-from scmpaper import baseline, groundtruth, indicators, reproduce
+from scmpaper import baseline, groundtruth, reproduce
 from scmpaper.problems import pid_oscillator
+from scmpaper.quality import REF_POINT, ReferenceFront, median_iqr
 
-REF_POINT = np.full(3, 1.1)  # as the notebook
 LABELS = {"moead": "MOEA/D", "nsga2": "NSGA-II"}  # slower first
-
-
-class Reference:
-    """A reference front with its normalisation and hypervolume (the notebook's class)."""
-
-    def __init__(self, truth: groundtruth.GroundTruth) -> None:
-        self.ideal, self.nadir = truth.front.min(axis=0), truth.front.max(axis=0)
-        self.front = self.scale(truth.front)
-        self.hv = moocore.hypervolume(self.front, ref=REF_POINT)
-
-    def scale(self, F: np.ndarray) -> np.ndarray:
-        return indicators.normalise(F, self.ideal, self.nadir)
-
-    def scale_finite(self, F: np.ndarray) -> np.ndarray:
-        """The finite rows of a front, normalised."""
-        return self.scale(F[np.all(np.isfinite(F), axis=1)])
-
-    def hv_ratio(self, A: np.ndarray) -> float:
-        """HV of a normalised front as a ratio to the reference front's."""
-        return moocore.hypervolume(A, ref=REF_POINT) / self.hv
-
-    def quality(self, F: np.ndarray) -> tuple[float, float]:
-        """(HV ratio, IGD+) of a front in the normalised objectives."""
-        A = self.scale_finite(F)
-        return self.hv_ratio(A), moocore.igd_plus(A, ref=self.front)
-
-
-def summary(values: np.ndarray) -> tuple[float, float]:
-    """Median and interquartile range of a list of numbers (the notebook's function)."""
-    q1, med, q3 = np.percentile(values, [25, 50, 75])
-    return med, q3 - q1
 
 
 def timed_run(alg: str, budget: int, seed: int, pop_size: int, constraint: bool
@@ -110,7 +78,7 @@ def main() -> None:
     pid = pid_oscillator()
     truth = groundtruth.brute_force(pid.evaluate, pid.bounds,
                                     scm42.result.grid.divisions.tolist())
-    ref = Reference(truth)
+    ref = ReferenceFront(truth.front, REF_POINT)
     print(f"reference grid {' x '.join(map(str, truth.grid.divisions))}: "
           f"{truth.n_evaluations} evaluations, {truth.front.shape[0]} non-dominated centres "
           f"({truth.seconds:.1f} s)")
@@ -131,7 +99,7 @@ def main() -> None:
     for alg, label in LABELS.items():
         keys = [k for k in runs if k[0] == alg]
         q = np.array([quality[k] for k in keys])
-        (hv_m, hv_i), (ig_m, ig_i) = summary(q[:, 0]), summary(q[:, 1])
+        (hv_m, hv_i), (ig_m, ig_i) = median_iqr(q[:, 0]), median_iqr(q[:, 1])
         n_pts = np.median([runs[k][0].shape[0] for k in keys])
         secs = np.median([runs[k][1] for k in keys])
         name = f"{label} pop {settings[alg][0]} ({len(keys)} seeds)"

@@ -44,15 +44,15 @@ import matplotlib.pyplot as plt
 import moocore
 import numpy as np
 
-from scmpaper import baseline, groundtruth, indicators, reproduce
+from scmpaper import baseline, groundtruth, reproduce
 from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.quality import REF_POINT, ReferenceFront, median_iqr
 
 SEEDS = range(10)
 ALGORITHMS = {"nsga2": "NSGA-II", "moead": "MOEA/D"}
 POP_SIZE = 100            # NSGA-II population; MOEA/D: 91 Das-Dennis directions (12 partitions)
 FULL_ALGORITHMS = {"nsga2": "NSGA-II"}  # at the full Sect. 4.2 budget, see the cost note
 FULL_POP_SIZE = 1000      # about budget / 150: ~157 generations of 1,000 at 157,001 evaluations
-REF_POINT = np.full(3, 1.1)
 GRID_41 = (40, 60, 20)    # reference grid for Sect. 4.1: the paper's 20 x 30 x 10, 2x finer
 lqr, pid = lqr_foptd(), pid_oscillator()
 print("Sect. 4.1 reference grid:", " x ".join(map(str, GRID_41)))
@@ -153,32 +153,8 @@ print(len(runs), "evolutionary runs done")
 
 
 # %%
-class Reference:
-    """A reference front with its normalisation and hypervolume."""
-
-    def __init__(self, truth):
-        self.ideal, self.nadir = truth.front.min(axis=0), truth.front.max(axis=0)
-        self.front = self.scale(truth.front)
-        self.hv = moocore.hypervolume(self.front, ref=REF_POINT)
-
-    def scale(self, F):
-        return indicators.normalise(F, self.ideal, self.nadir)
-
-    def scale_finite(self, F):
-        """The finite rows of a front, normalised."""
-        return self.scale(F[np.all(np.isfinite(F), axis=1)])
-
-    def hv_ratio(self, A):
-        """HV of a normalised front as a ratio to the reference front's."""
-        return moocore.hypervolume(A, ref=REF_POINT) / self.hv
-
-    def quality(self, F):
-        """(HV ratio, IGD+) of a front in the normalised objectives."""
-        A = self.scale_finite(F)
-        return self.hv_ratio(A), moocore.igd_plus(A, ref=self.front)
-
-
-ref41, ref42 = Reference(truth41), Reference(truth42)
+ref41 = ReferenceFront(truth41.front, REF_POINT)
+ref42 = ReferenceFront(truth42.front, REF_POINT)
 refs = {"41": ref41, "42first": ref42, "42full": ref42}
 # (HV ratio, IGD+) at every checkpoint of every run, computed once; the last checkpoint is the
 # run's final front. HV here, IGD+ in the workers (largest fronts first).
@@ -205,12 +181,6 @@ for name, r in (("Sect. 4.1", ref41), ("Sect. 4.2", ref42)):
 
 
 # %%
-def summary(values):
-    """Median and interquartile range of a list of numbers."""
-    q1, med, q3 = np.percentile(values, [25, 50, 75])
-    return med, q3 - q1
-
-
 def table(ref, scm_rows, key, algorithms=ALGORITHMS):
     """Rows (method, evaluations, front size, HV ratio, IGD+) as text, MOEAs as median [IQR]."""
     lines = [f"{'method':22s} {'evals':>7s} {'points':>7s}  {'HV / HV_ref':>20s}  "
@@ -224,7 +194,7 @@ def table(ref, scm_rows, key, algorithms=ALGORITHMS):
         q = np.array([quality[k][-1] for k in keys])
         n_pts = np.median([runs[k][1].shape[0] for k in keys])
         n_eval = runs[keys[0]][2][-1][0]
-        (hv_m, hv_i), (ig_m, ig_i) = summary(q[:, 0]), summary(q[:, 1])
+        (hv_m, hv_i), (ig_m, ig_i) = median_iqr(q[:, 0]), median_iqr(q[:, 1])
         name = f"{label} ({len(keys)} seed{'s' if len(keys) > 1 else ''})"
         if len(keys) > 1:
             lines.append(f"{name:22s} {n_eval:7d} {n_pts:7.0f}  {hv_m:9.5f} [{hv_i:8.5f}]  "
