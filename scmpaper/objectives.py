@@ -227,8 +227,11 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
 
     t_p, M_p and e_IAE are exact (:func:`scmpaper.continuous.step_objectives`); the
     sampled ones use the closed-form response on ``n_samples`` uniform points. Designs
-    that are unstable, or whose transient at ``t_final`` exceeds
-    ``continuous.SETTLE_FRACTION`` (the criterion of ``step_objectives``), are +inf.
+    that are unstable are +inf; so are, for the sampled objectives, those whose
+    ``|y - y_ss|`` exceeds ``continuous.SETTLE_FRACTION`` anywhere on the last 10 % of
+    the horizon. That is a sampled test, not the modal-envelope test of
+    ``step_objectives`` (which decides t_p, M_p and e_IAE), so a borderline design can
+    be finite in one and infinite in the other.
 
     Returns
     -------
