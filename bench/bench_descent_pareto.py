@@ -13,12 +13,18 @@ Run: ``python bench/bench_descent_pareto.py [--quick]``.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from scmpaper.descent import fliege_svaiter
-from scmpaper.pareto import nondominated
+from scmpaper.cellmapping.descent import fliege_svaiter
+from scmpaper.cellmapping.pareto import nondominated
+
+# the O(n^2) brute force of the tests is the baseline here
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from conftest import brute_nondominated  # noqa: E402
 
 
 def best_time(fn, repeat: int = 3) -> float:
@@ -29,18 +35,6 @@ def best_time(fn, repeat: int = 3) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return min(times)
-
-
-def brute_nondominated(F: np.ndarray) -> np.ndarray:
-    """O(n^2) filter straight from Definition 1 (b), blocks of rows to bound memory."""
-    n = F.shape[0]
-    dominated = np.zeros(n, dtype=bool)
-    for lo in range(0, n, 256):
-        B = F[lo : lo + 256]
-        le = np.all(F[:, None, :] <= B[None], axis=2)
-        lt = np.any(F[:, None, :] < B[None], axis=2)
-        dominated[lo : lo + 256] = np.any(le & lt, axis=0)
-    return ~dominated
 
 
 def bench_descent(n_fast: int, n_cvxpy: int) -> None:

@@ -26,7 +26,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
-from scmpaper import lqr  # noqa: E402
+from scmpaper.control import lqr  # noqa: E402
 from scmpaper.problems import lqr_foptd  # noqa: E402
 
 

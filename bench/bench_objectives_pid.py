@@ -2,7 +2,7 @@
 
 The PID problem of Sect. 4.2 (oscillator (23), law (24), box (25), T_ss = 20 s).
 
-* fast: :func:`scmpaper.continuous.step_objectives` on N random designs at once;
+* fast: :func:`scmpaper.control.continuous.step_objectives` on N random designs at once;
 * baseline: for a few hundred designs, ``control.step_response`` of each closed
   loop on a fine grid (dt = 1 ms), then t_p, M_p and e_IAE from the samples
   (argmax and the trapezoid rule), one design at a time.
@@ -22,9 +22,10 @@ import time
 import control
 import numpy as np
 
-from scmpaper import continuous
-from scmpaper.controllers import pid_closed_loop
-from scmpaper.plants import oscillator
+from scmpaper.control import continuous
+from scmpaper.control.continuous import exact
+from scmpaper.control.controllers import pid_closed_loop
+from scmpaper.control.plants import oscillator
 
 T_SS = 20.0
 DT = 1e-3
@@ -49,10 +50,10 @@ def main(n: int = 100_000, n_loop: int = 200) -> None:
     loops = pid_closed_loop(oscillator(), random_designs(n, seed=1))
     args = (loops.A, loops.B, loops.C, loops.D)
     continuous.step_objectives(*(a[:1000] for a in args), t_final=T_SS)  # warm up
-    default_threads = continuous.THREADS
+    default_threads = exact.THREADS
     rates = {}
     for threads in sorted({1, default_threads}):
-        continuous.THREADS = threads
+        exact.THREADS = threads
         times, cpu = [], []
         for _ in range(3):
             t0, c0 = time.perf_counter(), time.process_time()
@@ -62,7 +63,7 @@ def main(n: int = 100_000, n_loop: int = 200) -> None:
         rates[threads] = n / min(times)
         print(f"step_objectives, THREADS={threads}: {n} designs in {min(times):.3f} s "
               f"(best of 3; {min(cpu):.3f} s CPU) -> {rates[threads]:,.0f} designs/s")
-    continuous.THREADS = default_threads
+    exact.THREADS = default_threads
     fast = max(rates.values())
 
     rows = np.arange(n_loop)

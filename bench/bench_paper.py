@@ -29,7 +29,8 @@ def worker(case: str, repeat: int) -> dict:
     """Run one case `repeat` times in this process; the fastest run's figures, as a dict."""
     import numpy as np
 
-    from scmpaper import paper, reproduce
+    from scmpaper.paper import printed as paper
+    from scmpaper.paper import reproduce
 
     base_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     runs = []

@@ -2,8 +2,9 @@
 
 Two problems, each grid size in a fresh subprocess (so ``ru_maxrss`` is that run's own peak):
 
-* ``triangle``: :func:`scmpaper.testproblems.triangle_problem`, three cheap analytic objectives
-  in 3-D, on ``n x n x n`` grids from 10^3 cells up to ``--max-cells`` (default 10^7);
+* ``triangle``: :func:`scmpaper.evaluation.testproblems.triangle_problem`, three cheap
+  analytic objectives in 3-D, on ``n x n x n`` grids from 10^3 cells up to ``--max-cells``
+  (default 10^7);
 * ``pid``: the Sect. 4.2 PID problem on its first grid 30 x 18 x 8 scaled by s per axis
   (4,320 s^3 cells), up to ``--max-pid-cells`` (default 10^6).
 
@@ -36,9 +37,9 @@ def worker(problem: str, size: int) -> dict:
     """One SCM round of `problem` at `size` (cube side or PID scale); figures as a dict."""
     import numpy as np
 
-    from scmpaper import scm
+    from scmpaper.cellmapping import scm
+    from scmpaper.evaluation.testproblems import triangle_problem
     from scmpaper.problems import pid_oscillator
-    from scmpaper.testproblems import triangle_problem
 
     if problem == "triangle":
         p = triangle_problem()

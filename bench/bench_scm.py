@@ -1,10 +1,10 @@
 """Benchmark of the SCM engine: the 3-D triangle problem on a 100 x 100 x 100 grid.
 
 Run ``python bench/bench_scm.py [--divisions 100] [--cvxpy-cells 300]``. Prints the end-to-end
-time of :func:`scmpaper.scm.solve` (fast Fliege-Svaiter backend), the time spent in ``fun``,
-the method's own overhead per cell and a breakdown of that overhead by stage; then, as
-baselines measured in the same run, the cvxpy backend's throughput beside the fast one and the
-sequential Hsu unravelling beside the vectorised one.
+time of :func:`scmpaper.cellmapping.scm.solve` (fast Fliege-Svaiter backend), the time
+spent in ``fun``, the method's own overhead per cell and a breakdown of that overhead by
+stage; then, as baselines measured in the same run, the cvxpy backend's throughput beside
+the fast one and the sequential Hsu unravelling beside the vectorised one.
 """
 
 from __future__ import annotations
@@ -14,13 +14,13 @@ import time
 
 import numpy as np
 
-from scmpaper.cellmap import descent_map, fd_jacobian
-from scmpaper.descent import fliege_svaiter
-from scmpaper.grid import CellGrid
-from scmpaper.pareto import nondominated
-from scmpaper.scm import _local_map, solve
-from scmpaper.testproblems import triangle_problem
-from scmpaper.unravel import unravel, unravel_reference
+from scmpaper.cellmapping.cellmap import descent_map, fd_jacobian
+from scmpaper.cellmapping.descent import fliege_svaiter
+from scmpaper.cellmapping.grid import CellGrid
+from scmpaper.cellmapping.pareto import nondominated
+from scmpaper.cellmapping.scm import _local_map, solve
+from scmpaper.cellmapping.unravel import unravel, unravel_reference
+from scmpaper.evaluation.testproblems import triangle_problem
 
 
 def timed(f, *args, **kwargs):

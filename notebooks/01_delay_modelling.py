@@ -32,38 +32,24 @@
 # step responses, the stability region of the PI loop) and explains why the *discrete*
 # extended state used in Sect. 4.1 is exact rather than an approximation.
 #
-# All computation lives in `scmpaper.delay`; the notebook only calls it and prints or plots.
+# All computation lives in `scmpaper.control.delay`; the notebook only calls it and prints or plots.
 
 # %%
-import control
 import matplotlib.pyplot as plt
 import numpy as np
 
-from scmpaper import delay, digital
-from scmpaper.plants import foptd
+from scmpaper.control import delay, digital
+from scmpaper.control.plants import foptd
+from scmpaper.paper.tables import (
+    format_convergence,
+    format_rows,
+    format_stability_regions,
+    format_step_errors,
+)
+from scmpaper.paper.tables import format_number as fmt
+from scmpaper.show import delay_figures
 
 np.set_printoptions(precision=4, suppress=True, linewidth=110)
-
-
-def fmt(x, digits: int = 4, floor: float = 1e-12) -> str:
-    """A number rounded to `digits` significant digits; values below `floor` print as such."""
-    if isinstance(x, complex | np.complexfloating):
-        re, im = fmt(x.real, digits, floor), fmt(abs(x.imag), digits, floor)
-        return f"{re} {'-' if x.imag < 0 else '+'} {im}j"
-    if isinstance(x, str):
-        return x
-    if abs(x) < floor:
-        return "0" if floor == 0 or x == 0 else f"<{floor:.0e}"
-    return f"{x:.{digits}g}"
-
-
-def table(header, rows, digits: int = 4, floor: float = 1e-12) -> None:
-    """Print a small plain-text table (stable output for notebook regression tests)."""
-    cells = [[fmt(v, digits, floor) for v in row] for row in rows]
-    widths = [max(len(h), *(len(r[i]) for r in cells)) for i, h in enumerate(header)]
-    print("  ".join(h.rjust(w) for h, w in zip(header, widths, strict=True)))
-    for r in cells:
-        print("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)))
 
 
 # %% [markdown]
@@ -110,15 +96,15 @@ print("Bbar =", Bbar.ravel(), "\nEbar =", Ebar.ravel())
 Dtr, d0 = delay.transport_matrices(tau, N, "upwind1")
 s0 = 1 + 2j
 G_chain = np.linalg.solve(s0 * np.eye(N) - Dtr, d0)[-1]
-table(["quantity", "value"], [["CTA u -> u(t - tau)", complex(G_chain)],
-                              ["(1 + s tau/N)^-N", (1 + s0 * tau / N) ** (-N)],
-                              ["exp(-s tau)", np.exp(-s0 * tau)]])
+print(format_rows(["quantity", "value"], [["CTA u -> u(t - tau)", complex(G_chain)],
+                                          ["(1 + s tau/N)^-N", (1 + s0 * tau / N) ** (-N)],
+                                          ["exp(-s tau)", np.exp(-s0 * tau)]]))
 
 # %% [markdown]
 # ### Higher order schemes
 #
 # The lag chain is only first order accurate in $\tau/N$. Two better difference formulas on
-# the same idea are in `scmpaper.delay`:
+# the same idea are in `scmpaper.control.delay`:
 #
 # * `"upwind2"`: second order backward differences $-(3s_i - 4s_{i-1} + s_{i-2})/(2h)$, with
 #   the central difference at the first node; errors fall like $N^{-2}$.
@@ -147,10 +133,9 @@ print("Abar =\n", Ab_c, "\nBbar =", Bb_c.ravel())
 # %%
 a, b, tau_s = -1.0, -2.0, 1.0
 exact_s = delay.lambert_roots(a, b, tau_s)
+rows = [[i, r, abs(r - a - b * np.exp(-r * tau_s))] for i, r in enumerate(exact_s[:6])]
 print("rightmost exact roots (Lambert W):")
-table(["k", "root", "|s - a - b e^{-s tau}|"],
-      [[i, r, abs(r - a - b * np.exp(-r * tau_s))] for i, r in enumerate(exact_s[:6])],
-      floor=1e-13)
+print(format_rows(["k", "root", "|s - a - b e^{-s tau}|"], rows, floor=1e-13))
 
 # %% [markdown]
 # The CTA of the state delay, `cta_state_delay`, and a Pade approximant of each delayed
@@ -163,11 +148,9 @@ approx = {s: np.linalg.eigvals(delay.cta_state_delay(a, b, tau_s, N, scheme=s))
           for s in delay.SCHEMES}
 approx["pade"] = np.linalg.eigvals(delay.pade_state_delay(a, b, tau_s, N))
 lead = exact_s[:6:2]  # one of each conjugate pair: the three rightmost pairs
-rows = []
-for name, eig in approx.items():
-    rows.append([name, *delay.match_roots(lead, eig)])
+rows = [[name, *delay.match_roots(lead, eig)] for name, eig in approx.items()]
 print(f"distance to the exact roots, {N} extra states")
-table(["scheme", fmt(lead[0], 3), fmt(lead[1], 3), fmt(lead[2], 3)], rows, digits=2)
+print(format_rows(["scheme", *(fmt(r, 3) for r in lead)], rows, digits=2))
 
 # %% [markdown]
 # Error of the rightmost root against the number of extra states ($N$ for the CTA, the
@@ -181,30 +164,15 @@ err_s = {s: delay.root_error_curve(lambda n, s=s: delay.cta_state_delay(a, b, ta
 pade_orders = np.arange(1, 11)
 err_s["pade"] = delay.root_error_curve(lambda n: delay.pade_state_delay(a, b, tau_s, n),
                                        pade_orders, lead0)
-
-rows = [[n, *(err_s[s][Ns == n][0] for s in delay.SCHEMES),
-         err_s["pade"][pade_orders == n][0] if n in pade_orders else "-"] for n in (5, 10, 20, 40)]
-table(["N", *delay.SCHEMES, "pade"], rows, digits=2)
+print(format_convergence(err_s, Ns, pade_orders, delay.SCHEMES))
 print("upwind1 error x N at N = 40, 80:", fmt(40 * err_s["upwind1"][Ns == 40][0], 3),
       fmt(80 * err_s["upwind1"][Ns == 80][0], 3))
 print("upwind2 error x N^2 at N = 40, 80:", fmt(1600 * err_s["upwind2"][Ns == 40][0], 3),
       fmt(6400 * err_s["upwind2"][Ns == 80][0], 3))
 
-
 # %%
-def error_plot(ax, errs, title):
-    for s, style in zip(delay.SCHEMES, ("o-", "s-", "^-"), strict=True):
-        ax.loglog(Ns, np.maximum(errs[s], 1e-16), style, label=f"CTA {s}")
-    ax.loglog(pade_orders, np.maximum(errs["pade"], 1e-16), "kx--", label="Pade")
-    ax.loglog(Ns, 1.0 / Ns, ":", color="grey", label="$1/N$")
-    ax.loglog(Ns, 1.0 / Ns**2, "--", color="grey", label="$1/N^2$")
-    ax.set(xlabel="extra states per delay N", ylabel="|error| of the rightmost root",
-           title=title, ylim=(1e-16, 10))
-    ax.legend(fontsize=8)
-
-
-fig, ax = plt.subplots(figsize=(6, 4))
-error_plot(ax, err_s, r"$\dot x = -x - 2x(t-1)$: CTA and Pade vs Lambert W")
+fig = delay_figures.root_errors(err_s, Ns, pade_orders, delay.SCHEMES,
+                                r"$\dot x = -x - 2x(t-1)$: CTA and Pade vs Lambert W")
 plt.show()
 
 # %% [markdown]
@@ -215,12 +183,14 @@ plt.show()
 # rightmost root too far left, i.e. it errs towards stability:
 
 # %%
-table(["N", "Re exact", "Re upwind1", "Re upwind2"],
-      [[n, exact_s[0].real,
-        delay.rightmost(np.linalg.eigvals(delay.cta_state_delay(a, b, tau_s, n)))[0].real,
-        delay.rightmost(np.linalg.eigvals(
-            delay.cta_state_delay(a, b, tau_s, n, scheme="upwind2")))[0].real]
-       for n in (5, 10, 40)])
+def rightmost_real(n, scheme):
+    return delay.rightmost(np.linalg.eigvals(
+        delay.cta_state_delay(a, b, tau_s, n, scheme=scheme)))[0].real
+
+
+print(format_rows(["N", "Re exact", "Re upwind1", "Re upwind2"],
+                  [[n, exact_s[0].real, rightmost_real(n, "upwind1"), rightmost_real(n, "upwind2")]
+                   for n in (5, 10, 40)]))
 
 # %% [markdown]
 # ## The PI loop of (17)-(18): exact roots by Newton refinement
@@ -238,7 +208,7 @@ table(["N", "Re exact", "Re upwind1", "Re upwind2"],
 kp, ki = 2.0, 1.5
 exact_pi = delay.pi_foptd_exact_roots(K, T, tau, kp, ki)
 p, dp = delay.pi_foptd_quasipolynomial(K, T, tau, kp, ki)
-table(["root", "|p(s)|"], [[r, abs(p(r))] for r in exact_pi[:7]], floor=1e-12)
+print(format_rows(["root", "|p(s)|"], [[r, abs(p(r))] for r in exact_pi[:7]], floor=1e-12))
 
 # %% [markdown]
 # The same comparison as above, for the rightmost root pair of this loop (CTA and Pade
@@ -252,14 +222,11 @@ err_pi = {s: delay.feedback_root_error_curve(lambda n, s=s: delay.cta_input_dela
 err_pi["pade"] = delay.feedback_root_error_curve(
     lambda n: delay.pade_input_delay_matrices(plant.A, plant.B, tau, n), pade_orders,
     [[kp, ki]], exact_pi[:3])
-rows = [[n, *(err_pi[s][Ns == n][0] for s in delay.SCHEMES),
-         err_pi["pade"][pade_orders == n][0] if n in pade_orders else "-"] for n in (5, 10, 20, 40)]
 print("max distance to the three rightmost exact roots", fmt(exact_pi[0], 4), ",",
       fmt(lead_pi[0], 4), "and its conjugate")
-table(["N", *delay.SCHEMES, "pade"], rows, digits=2)
-
-fig, ax = plt.subplots(figsize=(6, 4))
-error_plot(ax, err_pi, f"PI loop of (17)-(18), $k_p$ = {kp}, $k_i$ = {ki}")
+print(format_convergence(err_pi, Ns, pade_orders, delay.SCHEMES))
+fig = delay_figures.root_errors(err_pi, Ns, pade_orders, delay.SCHEMES,
+                                f"PI loop of (17)-(18), $k_p$ = {kp}, $k_i$ = {ki}")
 plt.show()
 
 # %% [markdown]
@@ -276,33 +243,16 @@ plt.show()
 kp_s, ki_s = 1.5, 2.0
 t = np.linspace(0.0, 10.0, 501)
 y_exact = delay.simulate_delayed_feedback(plant.A, plant.B, plant.E, [kp_s, ki_s], tau, t)[:, 0]
-
-
-def closed_loop_step(Ab, Bb, Eb):
-    Acl = delay.extended_feedback(Ab, Bb, [[kp_s, ki_s]])
-    sys = control.ss(Acl, Eb, np.eye(1, Acl.shape[0]), 0)
-    return control.step_response(sys, t).outputs
-
-
 models = {f"CTA upwind1 N={n}": delay.cta_input_delay_matrices(plant.A, plant.B, tau, n,
                                                                E=plant.E) for n in (2, 5, 20)}
 models["CTA chebyshev N=10"] = delay.cta_input_delay_matrices(plant.A, plant.B, tau, 10,
                                                               scheme="chebyshev", E=plant.E)
 models["Pade degree 3"] = delay.pade_input_delay_matrices(plant.A, plant.B, tau, 3, E=plant.E)
-y_models = {name: closed_loop_step(*m) for name, m in models.items()}
-
-dead = t <= tau
-table(["model", "max |y - y_exact|", "peak y", "t at peak", "min y, t <= tau"],
-      [["exact (method of steps)", 0.0, y_exact.max(), t[np.argmax(y_exact)], y_exact[dead].min()]]
-      + [[name, np.abs(y - y_exact).max(), y.max(), t[np.argmax(y)], y[dead].min()]
-         for name, y in y_models.items()], floor=1e-6)
-
-fig, ax = plt.subplots(figsize=(7, 4))
-ax.plot(t, y_exact, "k", lw=2.5, label="exact delay")
-for name, y in y_models.items():
-    ax.plot(t, y, lw=1.2, label=name)
-ax.set(xlabel="t [s]", ylabel="$x_1$", title=f"Step response, $k_p$ = {kp_s}, $k_i$ = {ki_s}")
-ax.legend(fontsize=8)
+y_models = {name: delay.extended_step_response(*m, [[kp_s, ki_s]], t)
+            for name, m in models.items()}
+print(format_step_errors(t, y_exact, y_models, tau))
+fig = delay_figures.step_comparison(t, y_exact, y_models,
+                                    f"Step response, $k_p$ = {kp_s}, $k_i$ = {ki_s}")
 plt.show()
 
 # %% [markdown]
@@ -337,26 +287,14 @@ kp_g, ki_g = np.meshgrid(np.linspace(-1.5, 6.0, 151), np.linspace(-0.5, 5.5, 121
 gains = np.column_stack([kp_g.ravel(), ki_g.ravel()])
 stable_exact = delay.pi_foptd_is_stable(K, T, tau, gains[:, 0], gains[:, 1])
 cases = [("upwind1", 5), ("upwind1", 10), ("upwind1", 40), ("upwind2", 10), ("chebyshev", 10)]
-region = {(s, n): delay.cta_spectral_abscissa(plant.A, plant.B, tau, n, gains, scheme=s)
+region = {f"CTA {s} N={n}": delay.cta_spectral_abscissa(plant.A, plant.B, tau, n, gains, scheme=s)
           for s, n in cases}
 cell = np.diff(kp_g[0, :2])[0] * np.diff(ki_g[:2, 0])[0]
-rows = [["exact (D-subdivision)", stable_exact.sum() * cell, kp_b.max(), ki_b.max(), "-"]]
-for (s, n), alpha in region.items():
-    st = alpha < 0
-    rows.append([f"CTA {s} N={n}", st.sum() * cell, gains[st, 0].max(), gains[st, 1].max(),
-                 int((st != stable_exact).sum())])
 print(f"omega_1 = {fmt(delay.pi_foptd_omega1(T, tau))} rad/s;"
       f" grid of {gains.shape[0]} gains, spacing 0.05 x 0.05")
-table(["model", "stable area", "max kp", "max ki", "grid gains misjudged"], rows)
-
-fig, ax = plt.subplots(figsize=(7, 5))
-colours = ("tab:orange", "tab:blue", "tab:cyan", "tab:red", "tab:green")
-for ((s, n), alpha), c in zip(region.items(), colours, strict=True):
-    ax.contour(kp_g, ki_g, alpha.reshape(kp_g.shape), levels=[0.0], colors=c, linewidths=1.5)
-    ax.plot([], [], color=c, label=f"CTA {s}, N = {n}")
-ax.plot(kp_b, ki_b, "k--", lw=2, label="exact (D-subdivision)")
-ax.set(xlabel="$k_p$", ylabel="$k_i$", title="Stability region of the PI loop of (17)-(18)")
-ax.legend(fontsize=8)
+print(format_stability_regions(gains, stable_exact, region, (kp_b, ki_b), cell))
+fig = delay_figures.stability_region(kp_g, ki_g, region, (kp_b, ki_b),
+                                     "Stability region of the PI loop of (17)-(18)")
 plt.show()
 
 # %% [markdown]
@@ -406,32 +344,21 @@ print("Fig. 4 k_x as a plain continuous PI law is stable:",
 
 # %%
 dt, n_steps = 0.05, 60
-k = np.arange(n_steps + 1)
-u_seq = 1.0 + 0.5 * np.sin(0.9 * k)
-t_k = k * dt
+u_seq = 1.0 + 0.5 * np.sin(0.9 * np.arange(n_steps + 1))  # the held input u(k)
+Phi, GE = digital.zoh(plant.A, np.hstack([plant.B, plant.E]), dt)
 
 
-def held(s):
-    """The held input u(t): u(k) on [k dt, (k+1) dt), 0 before t = 0."""
-    return 0.0 if s < 0 else u_seq[min(int(np.floor(s / dt + 1e-9)), n_steps)]
-
-
-def discrete_vs_continuous(tau_true, n_delay):
-    Phi, GE = digital.zoh(plant.A, np.hstack([plant.B, plant.E]), dt)
+def shift_register_error(tau_true, n_delay):
     Az, Bz, Ez = digital.input_delay_extension(Phi, GE[:, :1], GE[:, 1:], n_delay)
-    sysd = control.ss(Az, np.hstack([Bz, Ez]), np.eye(2, Az.shape[0]), 0, dt)
-    xd = control.forced_response(sysd, t_k, np.vstack([u_seq, np.ones_like(u_seq)])).outputs
-    xc = delay.simulate_delayed_input(plant.A, plant.B, plant.E, held, tau_true, t_k,
-                                      breaks=t_k)
-    return np.abs(xd.T - xc).max()
+    return delay.sampled_model_error(Az, Bz, Ez, plant.A, plant.B, plant.E, u_seq, dt, tau_true)
 
 
 N_d = digital.delay_samples(tau, dt)
-rows = [[0.5, N_d, discrete_vs_continuous(0.5, N_d)],
-        [0.52, 10, discrete_vs_continuous(0.52, 10)],
-        [0.52, 11, discrete_vs_continuous(0.52, 11)]]
-table(["tau [s]", "N (register length)", "max |x_discrete - x_exact| at samples"], rows,
-      digits=2, floor=1e-8)
+rows = [[0.5, N_d, shift_register_error(0.5, N_d)],
+        [0.52, 10, shift_register_error(0.52, 10)],
+        [0.52, 11, shift_register_error(0.52, 11)]]
+print(format_rows(["tau [s]", "N (register length)", "max |x_discrete - x_exact| at samples"],
+                  rows, digits=2, floor=1e-8))
 
 # %% [markdown]
 # With $\tau = N\Delta t$ the discrete extended state agrees with the continuous delayed plant
@@ -444,11 +371,9 @@ table(["tau [s]", "N (register length)", "max |x_discrete - x_exact| at samples"
 Ab10, Bb10, Eb10 = delay.cta_input_delay_matrices(plant.A, plant.B, tau, 10, E=plant.E)
 # a held input makes the ZOH discretisation of the CTA exact too, so this compares models only
 Phi10, GE10 = digital.zoh(Ab10, np.hstack([Bb10, Eb10]), dt)
-sys_cta = control.ss(Phi10, GE10, np.eye(2, Ab10.shape[0]), 0, dt)
-x_cta = control.forced_response(sys_cta, t_k, np.vstack([u_seq, np.ones_like(u_seq)])).outputs
-x_ex = delay.simulate_delayed_input(plant.A, plant.B, plant.E, held, tau, t_k, breaks=t_k)
-print("CTA upwind1 N = 10, same held input: max |x_CTA - x_exact| at samples =",
-      fmt(np.abs(x_cta.T - x_ex).max(), 2))
+err = delay.sampled_model_error(Phi10, GE10[:, :1], GE10[:, 1:], plant.A, plant.B, plant.E,
+                                u_seq, dt, tau)
+print("CTA upwind1 N = 10, same held input: max |x_CTA - x_exact| at samples =", fmt(err, 2))
 
 # %% [markdown]
 # ## Summary

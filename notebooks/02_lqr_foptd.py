@@ -29,8 +29,10 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from scmpaper import figures, paper, reproduce, views
+from scmpaper.app import results
+from scmpaper.paper import printed, reproduce, tables
 from scmpaper.problems import lqr_foptd
+from scmpaper.show import figures, views
 
 problem = lqr_foptd()
 print(problem.name)
@@ -51,12 +53,12 @@ print("grid:", " x ".join(map(str, problem.divisions)), "cells, no refinement")
 # gains printed there.
 
 # %%
-w4 = np.array(paper.SECT41["fig4_weights"])
+w4 = np.array(printed.SECT41["fig4_weights"])
 K4 = problem.gains(w4[None])[0]
 f4 = problem.evaluate(w4[None])[0]
 print(f"extended state: {problem.Az.shape[0]} states (2 plant + {problem.n_delay} past controls)")
 print("Fig. 4 weights [Q1, Q2, R] =", w4.tolist())
-print(f"k_x  ours = [{K4[0]:.2f}, {K4[1]:.2f}]   paper = {list(paper.SECT41['fig4_k_x'])}")
+print(f"k_x  ours = [{K4[0]:.2f}, {K4[1]:.2f}]   paper = {list(printed.SECT41['fig4_k_x'])}")
 print("filter gains k_1..k_10 =", np.round(K4[2:], 4).tolist())
 print(f"t_p = {f4[0]:.2f} s   M_p = {f4[1]:.6f} ({100 * f4[1]:.4f} %)   e_IAE = {f4[2]:.4f}")
 
@@ -84,13 +86,12 @@ print(f"t_p = {f4[0]:.2f} s   M_p = {f4[1]:.6f} ({100 * f4[1]:.4f} %)   e_IAE = 
 # %%
 run = reproduce.sect41()
 res = run.result
-print(reproduce.format_rounds(res.rounds))
-print(f"Pareto cells: {res.pareto_set.shape[0]}   (paper: {paper.SECT41['pareto_cells']})")
+print(tables.format_rounds(res.rounds))
+print(f"Pareto cells: {res.pareto_set.shape[0]}   (paper: {printed.SECT41['pareto_cells']})")
 print(f"objective evaluations: {res.n_evaluations}")
 
-# %%
-# NBVAL_IGNORE_OUTPUT
-print(f"wall time: {run.seconds:.2f} s   (paper: {paper.SECT41['cpu_minutes']:.0f} min)")
+# %% tags=["nbval-ignore-output"]
+print(f"wall time: {run.seconds:.2f} s   (paper: {printed.SECT41['cpu_minutes']:.0f} min)")
 
 # %% [markdown]
 # ### How many Pareto cells are there really?
@@ -101,7 +102,7 @@ print(f"wall time: {run.seconds:.2f} s   (paper: {paper.SECT41['cpu_minutes']:.0
 # %%
 truth = reproduce.brute_force(problem)
 trial = reproduce.sect41(step_rule="trial")  # the authors' step-halving rule, for comparison
-print(reproduce.format_comparison({"SCM, centre rule": reproduce.compare(run, truth),
+print(tables.format_comparison({"SCM, centre rule": reproduce.compare(run, truth),
                                    "SCM, trial rule": reproduce.compare(trial, truth)}, truth))
 periodic = res.rounds[-1].n_candidates
 print(f"periodic cells of the cell map (Pareto candidates before the filter): {periodic}")
@@ -141,9 +142,8 @@ fig = figures.projections(res.pareto_front, problem.objective_names,
                           title="Fig. 2 as projections")
 plt.show()
 
-# %%
-# NBVAL_IGNORE_OUTPUT
-shown = reproduce.view_subset(res.pareto_front)
+# %% tags=["nbval-ignore-output"]
+shown = views.view_subset(res.pareto_front)
 views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="t_p",
                   selected=0, t_max=3.0, title="Sect. 4.1: Pareto front (click a point)")
 
@@ -206,14 +206,10 @@ print(f"{res.pareto_set.shape[0]} Pareto cells map to {n_distinct} distinct fron
 # ## Reproduction table
 
 # %%
-# NBVAL_IGNORE_OUTPUT
-print(reproduce.format_table(reproduce.table_sect41(run)))
+print(tables.format_table(tables.table_sect41(run)))
 
-# %% [markdown]
-# The same table without the timing row, compared by the notebook regression:
-
-# %%
-print(reproduce.format_table(reproduce.table_sect41(run)[:-1]))
+# %% tags=["nbval-ignore-output"]
+print(tables.format_table([tables.timing_row(run, printed.SECT41["cpu_minutes"])]))
 
 # %% [markdown]
 # ## The saved result
@@ -222,5 +218,5 @@ print(reproduce.format_table(reproduce.table_sect41(run)[:-1]))
 # package version that produced them; `scmpaper reproduce sect41` regenerates it.
 
 # %%
-saved = reproduce.load_saved("sect41")
-print("saved file agrees with this run:", reproduce.same_cells(saved, run))
+saved = results.load_saved("sect41")
+print("saved file agrees with this run:", results.same_cells(saved, run))

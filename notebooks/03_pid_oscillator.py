@@ -35,8 +35,10 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from scmpaper import figures, paper, reproduce, views
+from scmpaper.app import results
+from scmpaper.paper import fine_structure, printed, reproduce, tables
 from scmpaper.problems import pid_oscillator
+from scmpaper.show import figures, views
 
 problem = pid_oscillator()
 print(problem.name)
@@ -50,9 +52,10 @@ print("grid:", " x ".join(map(str, problem.divisions)), "cells, refined", proble
 # finite differences of the centre values over the cell partition. How far to step is where
 # implementations differ:
 #
-# * **trial rule** — the authors' (NOTES.md): start at the largest cell width and halve the
-#   step until the trial point improves every objective; below half the smallest width take
-#   it anyway. Each trial point costs an evaluation.
+# * **trial rule** — the authors' group's, as their public descent-map programs code it
+#   (`jqsun1/Programs_For_Cell_Mapping` on GitHub): start at the largest cell width and
+#   halve the step until the trial point improves every objective; below half the smallest
+#   width take it anyway. Each trial point costs an evaluation.
 # * **centre rule** — ours, the default: try steps of whole cells along the direction and map
 #   to the first cell whose (cached) centre dominates, else to the cell itself. No evaluations
 #   beyond the centres.
@@ -66,17 +69,16 @@ print("grid:", " x ".join(map(str, problem.divisions)), "cells, refined", proble
 runs = {
     "centre 7x7x7": reproduce.sect42(),
     "trial 7x7x7": reproduce.sect42(step_rule="trial"),
-    "dominance 7x7x7": reproduce.sect42(map="dominance"),
+    "dominance 7x7x7": reproduce.sect42(cell_map="dominance"),
     "centre 3x3x3": reproduce.sect42(refine=((3, 3, 3),)),
 }
 for name, r in runs.items():
     print(name)
-    print(reproduce.format_rounds(r.result.rounds))
+    print(tables.format_rounds(r.result.rounds))
 run = runs["centre 7x7x7"]
 res = run.result
 
-# %%
-# NBVAL_IGNORE_OUTPUT
+# %% tags=["nbval-ignore-output"]
 for name, r in runs.items():
     secs = ", ".join(f"{x.seconds:.2f}" for x in r.result.rounds)
     print(f"{name:16s} wall time {r.seconds:6.2f} s  (rounds: {secs})")
@@ -85,7 +87,7 @@ for name, r in runs.items():
 # The Fig. 8 gains are centres of the first grid split 3 × 3 × 3:
 
 # %%
-print(reproduce.fig8_cell_check(problem))
+print(tables.format_fig8_cells(problem))
 
 # %% [markdown]
 # ## Fig. 5: the Pareto set in $[k_p, k_i, k_d]$
@@ -115,9 +117,8 @@ fig = figures.scatter3d(res.pareto_front[fast], problem.objective_names, size=2,
                         title="Fig. 6: Pareto front (colour: M_p)")
 plt.show()
 
-# %%
-# NBVAL_IGNORE_OUTPUT
-shown = reproduce.view_subset(res.pareto_front, 6000)
+# %% tags=["nbval-ignore-output"]
+shown = views.view_subset(res.pareto_front, 6000)
 views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="M_p",
                   selected=0, t_max=2.0, title="Sect. 4.2: Pareto front (click a point)")
 
@@ -133,8 +134,8 @@ views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color
 # the face $k_d = 2$, of constant $k_d$ near the face $k_p = 50$.
 
 # %%
-faces = reproduce.box_faces(problem, res.pareto_set)
-print(reproduce.format_faces(faces, res.pareto_set, problem))
+faces = fine_structure.box_faces(problem, res.pareto_set)
+print(tables.format_faces(faces))
 fig = figures.faces(res.pareto_front, res.pareto_set, faces, problem.variable_names)
 plt.show()
 
@@ -147,8 +148,8 @@ plt.show()
 # %%
 for name in ("centre 3x3x3", "centre 7x7x7"):
     r = runs[name].result
-    f = reproduce.box_faces(problem, r.pareto_set)
-    print(f"{name}: {reproduce.count_strands(r.pareto_set, f)}")
+    f = fine_structure.box_faces(problem, r.pareto_set)
+    print(f"{name}: {tables.format_lattice_levels(fine_structure.lattice_levels(r.pareto_set, f))}")
 
 # %% [markdown]
 # Two more features shape the front:
@@ -161,15 +162,15 @@ for name in ("centre 3x3x3", "centre 7x7x7"):
 #   it does not happen except for designs whose response creeps up to the end of the horizon:
 
 # %%
-order = reproduce.peak_order(problem, res.pareto_set, res.pareto_front)
-print(reproduce.format_strands(order, res.pareto_front))
+order = fine_structure.peak_order(problem, res.pareto_set, res.pareto_front)
+print(tables.format_strands(order, res.pareto_front))
 
 # %% [markdown]
 # A zoom on the low-$t_p$ corner of the front, and the responses of a few designs on
 # different strands:
 
 # %%
-picks = reproduce.strand_examples(res.pareto_front, res.pareto_set, faces)
+picks = fine_structure.strand_examples(res.pareto_front, res.pareto_set, faces)
 fig = figures.zoom(res.pareto_front, faces, picks, [problem.response(res.pareto_set[i])
                                                     for i in picks], t_p_max=0.3)
 plt.show()
@@ -185,7 +186,7 @@ poles = problem.poles(res.pareto_set)
 fig = figures.poles(poles, color=res.pareto_front[:, 1], color_name="M_p", diagonals=True,
                     title="Fig. 7: closed-loop poles over the Pareto set (colour: M_p)")
 plt.show()
-print(reproduce.pole_summary(poles))
+print(tables.format_pole_angles(poles))
 
 # %% [markdown]
 # ## Fig. 8: step response and control of the design with the smallest $e_{IAE}$
@@ -198,7 +199,7 @@ title = (f"[kp, ki, kd] = [{x_best[0]:.4f}, {x_best[1]:.4f}, {x_best[2]:.4f}]\n"
 fig = figures.step_response(t, y, u, title=title, t_max=2.0)
 plt.show()
 print(title)
-g8 = np.array(paper.SECT42["fig8_gains"])
+g8 = np.array(printed.SECT42["fig8_gains"])
 f8 = problem.evaluate(g8[None])[0]
 print(f"paper's Fig. 8 design {g8.tolist()}: t_p = {f8[0]:.4f}, M_p = {f8[1]:.4f}, "
       f"e_IAE = {f8[2]:.4f}")
@@ -217,10 +218,9 @@ truth = reproduce.brute_force(problem, refine=(7, 7, 7))
 print(f"true non-dominated cells: {truth.cells.size} of {truth.n_evaluations} evaluated")
 comparison = {name: reproduce.compare(r, truth) for name, r in runs.items()
               if r.refine == ((7, 7, 7),)}
-print(reproduce.format_comparison(comparison, truth))
+print(tables.format_comparison(comparison, truth))
 
-# %%
-# NBVAL_IGNORE_OUTPUT
+# %% tags=["nbval-ignore-output"]
 print(f"brute force wall time: {truth.seconds:.1f} s")
 
 # %%
@@ -233,14 +233,10 @@ plt.show()
 # ## Reproduction table
 
 # %%
-# NBVAL_IGNORE_OUTPUT
-print(reproduce.format_table(reproduce.table_sect42(run)))
+print(tables.format_table(tables.table_sect42(run)))
 
-# %% [markdown]
-# The same table without the timing row, compared by the notebook regression:
-
-# %%
-print(reproduce.format_table(reproduce.table_sect42(run)[:-1]))
+# %% tags=["nbval-ignore-output"]
+print(tables.format_table([tables.timing_row(run, printed.SECT42["cpu_minutes"])]))
 
 # %% [markdown]
 # ## The saved result
@@ -249,4 +245,4 @@ print(reproduce.format_table(reproduce.table_sect42(run)[:-1]))
 # run with its parameters and the package version; `scmpaper reproduce sect42` regenerates it.
 
 # %%
-print("saved file agrees with this run:", reproduce.same_cells(reproduce.load_saved("sect42"), run))
+print("saved file agrees with this run:", results.same_cells(results.load_saved("sect42"), run))

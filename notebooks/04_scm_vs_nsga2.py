@@ -23,7 +23,7 @@
 # and **MOEA/D** (its batched variant), each given **exactly as many objective evaluations as
 # SCM used**, over 10 seeds (at the largest budget NSGA-II only, see the cost note below).
 # Both are measured against a brute-force reference front: every centre of a fine grid
-# evaluated and filtered for non-dominance (`scmpaper.groundtruth.brute_force`).
+# evaluated and filtered for non-dominance (`scmpaper.evaluation.groundtruth.brute_force`).
 #
 # *Quality indicators.* Objectives are normalised by the ideal and nadir points of the reference
 # front (0 and 1 on every axis). We report the hypervolume (HV) with the reference point
@@ -34,19 +34,18 @@
 #
 # *What each method returns.* SCM: the Pareto cells of its final grid. The MOEAs: the
 # non-dominated designs among *all* the designs they evaluated (an external archive, free in
-# evaluations), see `scmpaper.baseline.run_moea`.
+# evaluations), see `scmpaper.evaluation.baseline.run_moea`.
 
 # %%
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
-
 import matplotlib.pyplot as plt
-import moocore
 import numpy as np
 
-from scmpaper import baseline, groundtruth, reproduce
+from scmpaper.evaluation import campaign, groundtruth
+from scmpaper.evaluation.quality import REF_POINT, ReferenceFront
+from scmpaper.paper import reproduce
+from scmpaper.paper.tables import format_quality, quality_rows
 from scmpaper.problems import lqr_foptd, pid_oscillator
-from scmpaper.quality import REF_POINT, ReferenceFront, median_iqr
+from scmpaper.show import comparison_figures
 
 SEEDS = range(10)
 ALGORITHMS = {"nsga2": "NSGA-II", "moead": "MOEA/D"}
@@ -107,23 +106,16 @@ for name, run in (("Sect. 4.1", scm41), ("Sect. 4.2, first round", scm42_first),
 # pickle), the longest first, and the brute-force references are computed meanwhile.
 
 # %%
-jobs = {}
-pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn"))
-
-
-def submit(key, build, alg, budget, seed, n_history, **options):
-    jobs[key, alg, seed] = pool.submit(baseline.run_moea_built, build, alg, budget, seed,
-                                       n_history=n_history, **options)
-
-
+runs = campaign.Campaign(workers=2)
 for alg in FULL_ALGORITHMS:  # longest first
     for s in SEEDS:
-        submit("42full", pid_oscillator, alg, budget42, s, 4, pop_size=FULL_POP_SIZE,
-               constraint=False)
+        runs.submit("42full", pid_oscillator, alg, budget42, s, n_history=4,
+                    pop_size=FULL_POP_SIZE, constraint=False)
 for alg in ALGORITHMS:
     for s in SEEDS:
-        submit("42first", pid_oscillator, alg, budget42_first, s, 6, pop_size=POP_SIZE)
-        submit("41", lqr_foptd, alg, budget41, s, 6, pop_size=POP_SIZE)
+        runs.submit("42first", pid_oscillator, alg, budget42_first, s, n_history=6,
+                    pop_size=POP_SIZE)
+        runs.submit("41", lqr_foptd, alg, budget41, s, n_history=6, pop_size=POP_SIZE)
 
 truth41 = groundtruth.brute_force(lqr.evaluate, lqr.bounds, GRID_41)
 fine42 = scm42.result.grid.divisions.tolist()
@@ -133,41 +125,30 @@ for name, t in (("Sect. 4.1", truth41), ("Sect. 4.2", truth42)):
           f"{t.n_evaluations} evaluations, {t.front.shape[0]} non-dominated centres, "
           f"{t.n_infinite} non-finite")
 
-# %%
-# NBVAL_IGNORE_OUTPUT
+# %% tags=["nbval-ignore-output"]
 print(f"brute force: Sect. 4.1 {truth41.seconds:.1f} s, Sect. 4.2 {truth42.seconds:.1f} s")
 print(f"SCM: Sect. 4.1 {scm41.seconds:.2f} s, Sect. 4.2 {scm42.seconds:.2f} s")
 
 # %%
-runs = {key: fut.result() for key, fut in jobs.items()}  # (X, F, history) per job
-print(len(runs), "evolutionary runs done")
+outcomes = runs.outcomes()  # waits for every run
+print(len(outcomes), "evolutionary runs done")
 
 # %% [markdown]
 # ## Indicators
 #
 # The HV is computed with `moocore` (exact, the library pymoo itself calls; it agrees with
-# `scmpaper.indicators.hypervolume`, see `tests/test_baseline.py`), IGD+ with `moocore` too —
-# both in C, which matters for fronts of tens of thousands of points (a full-budget NSGA-II
-# archive holds about 90,000). IGD+ costs about 2 s on such a front, so the IGD+ of every
-# checkpoint of every run is computed in the two worker processes.
+# `scmpaper.evaluation.indicators.hypervolume`, see `tests/test_baseline.py`), IGD+ with
+# `moocore` too — both in C, which matters for fronts of tens of thousands of points (a
+# full-budget NSGA-II archive holds about 90,000). IGD+ costs about 2 s on such a front, so
+# the IGD+ of every checkpoint of every run is computed in the two worker processes.
 
 
 # %%
 ref41 = ReferenceFront(truth41.front, REF_POINT)
 ref42 = ReferenceFront(truth42.front, REF_POINT)
-refs = {"41": ref41, "42first": ref42, "42full": ref42}
-# (HV ratio, IGD+) at every checkpoint of every run, computed once; the last checkpoint is the
-# run's final front. HV here, IGD+ in the workers (largest fronts first).
-scaled = {key: [refs[key[0]].scale_finite(F) for _, F in hist]
-          for key, (_, _, hist) in runs.items()}
-order = sorted(((key, j) for key in scaled for j in range(len(scaled[key]))),
-               key=lambda kj: -scaled[kj[0]][kj[1]].shape[0])
-igd_jobs = {kj: pool.submit(moocore.igd_plus, scaled[kj[0]][kj[1]], ref=refs[kj[0][0]].front)
-            for kj in order}
-quality = {key: np.array([(refs[key[0]].hv_ratio(A), igd_jobs[key, j].result())
-                          for j, A in enumerate(fronts)])
-           for key, fronts in scaled.items()}
-pool.shutdown()
+# (HV ratio, IGD+) at every checkpoint of every run; the last checkpoint is the final front
+quality = runs.quality({"41": ref41, "42first": ref42, "42full": ref42})
+runs.close()
 for name, r in (("Sect. 4.1", ref41), ("Sect. 4.2", ref42)):
     print(f"{name}: ideal {np.round(r.ideal, 4).tolist()}  nadir {np.round(r.nadir, 4).tolist()}"
           f"  HV of the reference front {r.hv:.5f}")
@@ -180,37 +161,14 @@ for name, r in (("Sect. 4.1", ref41), ("Sect. 4.2", ref42)):
 # projections below show the $t_p$ structure instead.
 
 
-# %%
-def table(ref, scm_rows, key, algorithms=ALGORITHMS):
-    """Rows (method, evaluations, front size, HV ratio, IGD+) as text, MOEAs as median [IQR]."""
-    lines = [f"{'method':22s} {'evals':>7s} {'points':>7s}  {'HV / HV_ref':>20s}  "
-             f"{'IGD+':>22s}"]
-    for name, res in scm_rows:
-        hv, igd = ref.quality(res.pareto_front)
-        lines.append(f"{name:22s} {res.n_evaluations:7d} {res.n_pareto:7d}  {hv:20.5f}  "
-                     f"{igd:22.3e}")
-    for alg, label in algorithms.items():
-        keys = [k for k in runs if k[0] == key and k[1] == alg]
-        q = np.array([quality[k][-1] for k in keys])
-        n_pts = np.median([runs[k][1].shape[0] for k in keys])
-        n_eval = runs[keys[0]][2][-1][0]
-        (hv_m, hv_i), (ig_m, ig_i) = median_iqr(q[:, 0]), median_iqr(q[:, 1])
-        name = f"{label} ({len(keys)} seed{'s' if len(keys) > 1 else ''})"
-        if len(keys) > 1:
-            lines.append(f"{name:22s} {n_eval:7d} {n_pts:7.0f}  {hv_m:9.5f} [{hv_i:8.5f}]  "
-                         f"{ig_m:10.3e} [{ig_i:9.2e}]")
-        else:
-            lines.append(f"{name:22s} {n_eval:7d} {n_pts:7.0f}  {hv_m:20.5f}  {ig_m:22.3e}")
-    return "\n".join(lines)
-
-
 # %% [markdown]
 # ## Sect. 4.1: LQR weights, first order plant with delay
 #
 # Median [IQR] over the seeds for the MOEAs.
 
 # %%
-print(table(ref41, [("SCM 20x30x10", scm41.result)], "41"))
+print(format_quality(quality_rows(ref41, {"SCM 20x30x10": scm41.result}, outcomes, quality, "41",
+                                  ALGORITHMS)))
 
 # %% [markdown]
 # ## Sect. 4.2: PID gains, second order oscillator
@@ -221,9 +179,11 @@ print(table(ref41, [("SCM 20x30x10", scm41.result)], "41"))
 
 # %%
 print("at the budget of SCM's first round")
-print(table(ref42, [("SCM 30x18x8", scm42_first.result)], "42first"))
+print(format_quality(quality_rows(ref42, {"SCM 30x18x8": scm42_first.result}, outcomes, quality,
+                                  "42first", ALGORITHMS)))
 print("\nat the budget of the refined SCM run")
-print(table(ref42, [("SCM + 7x7x7", scm42.result)], "42full", FULL_ALGORITHMS))
+print(format_quality(quality_rows(ref42, {"SCM + 7x7x7": scm42.result}, outcomes, quality,
+                                  "42full", FULL_ALGORITHMS)))
 cmp = groundtruth.compare(scm42.result.cells, scm42.result.pareto_front, truth42)
 print(f"\nSCM refined vs the reference cells: recall {cmp['recall']:.4f}, "
       f"precision {cmp['precision']:.4f}")
@@ -237,54 +197,17 @@ print(f"\nSCM refined vs the reference cells: recall {cmp['recall']:.4f}, "
 
 
 # %%
-def curves(key, algorithms=ALGORITHMS):
-    """Per algorithm: evaluations (c,), HV ratios and IGD+ (seeds, c)."""
-    out = {}
-    for alg in algorithms:
-        keys = [k for k in runs if k[0] == key and k[1] == alg]
-        n = np.array([c for c, _ in runs[keys[0]][2]])
-        q = np.array([quality[k] for k in keys])
-        out[alg] = n, q[:, :, 0], q[:, :, 1]
-    return out
-
-
-def plot_quality(ax_hv, ax_igd, series, title):
-    """Median line and IQR band of each series (name, colour, style) -> (n, HV, IGD+)."""
-    for (label, color, style), (n, hv, igd) in series.items():
-        for ax, vals in ((ax_hv, hv), (ax_igd, igd)):
-            q1, med, q3 = np.percentile(vals, [25, 50, 75], axis=0)
-            ax.plot(n, med, style, color=color, marker=".", label=label)
-            if vals.shape[0] > 1:
-                ax.fill_between(n, q1, q3, color=color, alpha=0.25)
-    ax_hv.set_title(title)
-    ax_hv.set_ylabel("HV / HV_ref")
-    ax_igd.set_ylabel("IGD+")
-    ax_igd.set_yscale("log")
-    for ax in (ax_hv, ax_igd):
-        ax.set_xscale("log")
-        ax.set_xlabel("objective evaluations")
-
-
-def series(*parts):
-    """Plot series from (key, curves, label suffix, line style) parts."""
-    out = {}
-    for curves_, suffix, style in parts:
-        for j, (alg, data) in enumerate(curves_.items()):
-            out[ALGORITHMS[alg] + suffix, f"C{j}", style] = data
-    return out
-
-
-s41 = series((curves("41"), "", "-"))
-s42 = series((curves("42first"), "", "-"),
-             (curves("42full", FULL_ALGORITHMS), f", population {FULL_POP_SIZE}", "--"))
+S41 = comparison_figures.curve_series(outcomes, quality, "41", ALGORITHMS)
+S42 = (comparison_figures.curve_series(outcomes, quality, "42first", ALGORITHMS)
+       | comparison_figures.curve_series(outcomes, quality, "42full", FULL_ALGORITHMS,
+                                         f", population {FULL_POP_SIZE}", "--"))
 fig, axes = plt.subplots(2, 2, figsize=(12, 7), layout="constrained")
-plot_quality(axes[0, 0], axes[1, 0], s41, "Sect. 4.1")
-plot_quality(axes[0, 1], axes[1, 1], s42, "Sect. 4.2")
+comparison_figures.quality_curves(axes[0, 0], axes[1, 0], S41, "Sect. 4.1")
+comparison_figures.quality_curves(axes[0, 1], axes[1, 1], S42, "Sect. 4.2")
 for col, scm_runs, ref in ((0, [scm41], ref41), (1, [scm42_first, scm42], ref42)):
-    q = np.array([ref.quality(r.result.pareto_front) for r in scm_runs])
-    n = [r.result.n_evaluations for r in scm_runs]
-    axes[0, col].plot(n, q[:, 0], "k*", ms=12, label="SCM")
-    axes[1, col].plot(n, q[:, 1], "k*", ms=12, label="SCM")
+    comparison_figures.points(axes[0, col], axes[1, col],
+                              [r.result.n_evaluations for r in scm_runs],
+                              np.array([ref.quality(r.result.pareto_front) for r in scm_runs]))
 axes[0, 0].legend()
 axes[0, 1].legend(fontsize=8)
 plt.show()
@@ -297,27 +220,16 @@ plt.show()
 
 
 # %%
-def side_by_side(truth, fronts, xlim, ylim, title):
-    fig, axes = plt.subplots(1, len(fronts), figsize=(4.2 * len(fronts), 3.8), sharey=True,
-                             layout="constrained")
-    for ax, (name, F) in zip(axes, fronts.items(), strict=True):
-        ax.scatter(truth.front[:, 0], truth.front[:, 2], s=4, color="0.75", label="reference")
-        ax.scatter(F[:, 0], F[:, 2], s=1.5, color="C0", label=name)
-        ax.set_xlim(*xlim)
-        ax.set_ylim(*ylim)
-        ax.set_xlabel("$t_p$ [s]")
-        ax.set_title(f"{name} ({F.shape[0]} points)", fontsize=10)
-    axes[0].set_ylabel("$e_{IAE}$")
-    fig.suptitle(title)
-    plt.show()
-
-
-side_by_side(truth41, {"SCM": scm41.result.pareto_front,
-                       **{ALGORITHMS[a]: runs["41", a, 0][1] for a in ALGORITHMS}},
-             (0.82, 1.23), (0.640, 0.675), "Sect. 4.1: t_p vs e_IAE, t_p <= 1.2 s")
-side_by_side(truth42, {"SCM": scm42.result.pareto_front,
-                       **{label: runs["42full", a, 0][1] for a, label in FULL_ALGORITHMS.items()}},
-             (0.093, 0.115), (0.044, 0.10), "Sect. 4.2: t_p vs e_IAE, t_p <= 0.115 s")
+fig = comparison_figures.fronts_side_by_side(
+    truth41.front, {"SCM": scm41.result.pareto_front,
+                    **{ALGORITHMS[a]: outcomes["41", a, 0].F for a in ALGORITHMS}},
+    (0.82, 1.23), (0.640, 0.675), "Sect. 4.1: t_p vs e_IAE, t_p <= 1.2 s")
+plt.show()
+fig = comparison_figures.fronts_side_by_side(
+    truth42.front, {"SCM": scm42.result.pareto_front,
+                    **{label: outcomes["42full", a, 0].F for a, label in FULL_ALGORITHMS.items()}},
+    (0.093, 0.115), (0.044, 0.10), "Sect. 4.2: t_p vs e_IAE, t_p <= 0.115 s")
+plt.show()
 
 # %% [markdown]
 # ## Conclusion

@@ -34,10 +34,10 @@
 import control
 import numpy as np
 
-from scmpaper import decision, scm, views
-from scmpaper.controllers import STRUCTURES
-from scmpaper.objectives import REGISTRY
-from scmpaper.problems import pid_problem
+import scmpaper as scm
+from scmpaper.control.controllers import STRUCTURES
+from scmpaper.control.objectives import REGISTRY
+from scmpaper.show.parallel_coordinates import parallel_coordinates
 
 J, b, K, R, L = 0.01, 0.1, 0.01, 1.0, 0.5
 plant = control.tf([K], [J * L, J * R + b * L, b * R + K * K])
@@ -66,9 +66,9 @@ objectives = ("ITAE", "M_p", "u_max", "phase_margin")
 for name in objectives:
     print(f"{name:13s} {REGISTRY[name].description}")
 
-problem = pid_problem(plant, [[1.0, 200.0], [1.0, 300.0], [0.1, 10.0]], (15, 15, 10),
-                      controller="pidf", filter_N=100.0, objectives=objectives,
-                      refine=((3, 3, 3),), t_final=3.0, name="DC motor speed, filtered PID")
+problem = scm.pid_problem(plant, [[1.0, 200.0], [1.0, 300.0], [0.1, 10.0]], (15, 15, 10),
+                          controller="pidf", filter_N=100.0, objectives=objectives,
+                          refine=((3, 3, 3),), t_final=3.0, name="DC motor speed, filtered PID")
 print(problem.name, "| variables:", problem.variable_names, "| grid:", problem.divisions,
       "refined", problem.refine)
 
@@ -86,8 +86,7 @@ print(dict(zip(objectives, np.round(problem.evaluate(ctms)[0], 4).tolist(), stri
 # A 15 × 15 × 10 grid, each Pareto cell then split 3 × 3 × 3 once.
 
 # %%
-res = scm.solve(problem.evaluate, problem.bounds, problem.divisions, refine=problem.refine,
-                progress=False)
+res = scm.solve(problem, progress=False)
 X, F = res.pareto_set, res.pareto_front
 keep = np.all(np.isfinite(F), axis=1)
 X, F = X[keep], F[keep]
@@ -112,11 +111,11 @@ for j, name in enumerate(objectives):
 
 # %%
 constraints = ["M_p <= 0.05", "phase_margin <= -45", "ITAE <= 0.1"]
-ok = decision.constraint_mask(F, objectives, constraints)
+ok = scm.constraint_mask(F, objectives, constraints)
 idx = np.flatnonzero(ok)
 print(f"{idx.size} of {F.shape[0]} designs meet {constraints}")
-knee = idx[decision.knee_point(F[idx])]
-ideal = idx[decision.closest_to_ideal(F[idx])]
+knee = idx[scm.knee_point(F[idx])]
+ideal = idx[scm.closest_to_ideal(F[idx])]
 for label, i in (("knee", knee), ("closest to ideal", ideal)):
     print(f"{label:17s} x = {np.round(X[i], 3).tolist()}  f = {np.round(F[i], 4).tolist()}")
 
@@ -127,9 +126,8 @@ for label, i in (("knee", knee), ("closest to ideal", ideal)):
 # constraints are drawn as brushed ranges on their axes (drag them to explore), the knee and
 # closest-to-ideal designs are coloured.
 
-# %%
-# NBVAL_IGNORE_OUTPUT
-fig = decision.parallel_coordinates(
+# %% tags=["nbval-ignore-output"]
+fig = parallel_coordinates(
     F, objectives, pareto_set=X, variable_names=problem.variable_names,
     constraints={"M_p": 0.05, "phase_margin": -45.0, "ITAE": 0.1},
     marks={"knee": int(knee), "closest to ideal": int(ideal)},
@@ -142,9 +140,8 @@ fig.show()
 # The first three objectives in 3-D, coloured by the phase margin; click a design to see
 # its step response and control signal.
 
-# %%
-# NBVAL_IGNORE_OUTPUT
-views.linked_view(problem, X, F, color="phase_margin", selected=int(knee),
+# %% tags=["nbval-ignore-output"]
+scm.linked_view(problem, X, F, color="phase_margin", selected=int(knee),
                   title="DC motor, filtered PID: Pareto front")
 
 # %% [markdown]
@@ -174,5 +171,5 @@ print(f"gain margin   {'infinite' if np.isinf(gm) else round(gm, 3)}; "
 
 # %% [markdown]
 # The same problem can be written as a TOML file and solved from the command line:
-# `scmpaper solve tests/data/dc_motor.toml --out out/` writes the Pareto set and front to
+# `scmpaper solve examples/dc_motor.toml --out out/` writes the Pareto set and front to
 # `out/pareto.csv` and prints the ranges and the knee point.

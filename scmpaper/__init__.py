@@ -2,7 +2,29 @@
 
 A reproducible companion to Hernández, Naranjani, Sardahi, Liang, Schütze and Sun,
 "Simple cell mapping method for multi-objective optimal feedback control design",
-Int. J. Dynam. Control 1:231-238 (2013).
+Int. J. Dynam. Control 1:231-238 (2013), and a tool to use its method on your own plant.
+
+The package in layers, bottom to top (each imports only from layers below it)::
+
+    cellmapping/   the method: grid and cells, cell maps, Hsu's unravelling,
+                   Fliege-Svaiter directions, the non-dominance filter, solve()
+    control/       the control half: plants, controllers, delays (CTA), exact and
+                   sampled step responses, LQR, the objective registry
+    problems/      the join: a problem = bounds + grid + evaluate(X) + response(x)
+    evaluation/    indicators, ground truth, reference fronts, evolutionary baselines,
+                   analytic test problems, decision support (knee point, constraints)
+    show/          figures named after the paper's, linked views, parallel coordinates
+    paper/         the paper's printed numbers, the reproduction runs and tables
+    app/           the command line, problem files, results on disk, the book
+
+The two halves at the bottom do not know each other; ``problems`` is where they meet.
+The names below are the ones a user needs first::
+
+    >>> import scmpaper as scm
+    >>> problem = scm.pid_oscillator()             # Sect. 4.2: box, grid, evaluate
+    >>> result = scm.solve(problem, refine=[], progress=False)   # the first grid only
+    >>> result.n_pareto, result.pareto_front.shape[1]
+    (446, 3)
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -12,4 +34,33 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
-__all__ = ["__version__"]
+# the method
+from .cellmapping import CellGrid, SCMResult, nondominated, solve  # noqa: E402
+
+# choosing a design
+from .evaluation.decision import closest_to_ideal, constraint_mask, knee_point  # noqa: E402
+
+# the join: problems of the paper and of your own plant
+from .problems import (  # noqa: E402
+    LQRDelayProblem,
+    PIDProblem,
+    Problem,
+    lqr_foptd,
+    pid_oscillator,
+    pid_problem,
+)
+
+# seeing it
+from .show.views import linked_view  # noqa: E402
+
+__all__ = [
+    "__version__",
+    # method
+    "CellGrid", "SCMResult", "nondominated", "solve",
+    # problems
+    "LQRDelayProblem", "PIDProblem", "Problem", "lqr_foptd", "pid_oscillator", "pid_problem",
+    # decision
+    "closest_to_ideal", "constraint_mask", "knee_point",
+    # views
+    "linked_view",
+]

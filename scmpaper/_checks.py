@@ -12,7 +12,24 @@ import numpy as np
 
 
 def as_bounds(bounds: Sequence[Sequence[float]] | np.ndarray, name: str = "bounds") -> np.ndarray:
-    """Return `bounds` as a float array of shape (q, 2) with finite lo < hi."""
+    """Return `bounds` as a float array of shape (q, 2) with finite lo < hi.
+
+    Parameters
+    ----------
+    bounds : array_like, shape (q, 2)
+        The box ``[[lo, hi], ...]``, one row per variable, q >= 1.
+    name : str
+        Name of the argument in the error message.
+
+    Returns
+    -------
+    ndarray, shape (q, 2)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, a value that is not finite, or a row with lo >= hi.
+    """
     arr = np.asarray(bounds, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
         raise ValueError(f"{name} must have shape (q, 2) as [[lo, hi], ...]; got shape {arr.shape}")
@@ -28,7 +45,26 @@ def as_bounds(bounds: Sequence[Sequence[float]] | np.ndarray, name: str = "bound
 
 
 def as_designs(X: np.ndarray | Sequence, q: int, name: str = "X") -> np.ndarray:
-    """Return `X` as a finite float array of shape (n, q); a single design (q,) becomes (1, q)."""
+    """Return `X` as a finite float array of shape (n, q); a single design (q,) becomes (1, q).
+
+    Parameters
+    ----------
+    X : array_like, shape (n, q) or (q,)
+        Designs, one per row.
+    q : int
+        Number of design variables.
+    name : str
+        Name of the argument in the error message.
+
+    Returns
+    -------
+    ndarray, shape (n, q)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape or a row holding NaN or inf.
+    """
     arr = np.asarray(X, dtype=float)
     if arr.ndim == 1 and arr.shape[0] == q:
         arr = arr[None, :]
@@ -41,7 +77,26 @@ def as_designs(X: np.ndarray | Sequence, q: int, name: str = "X") -> np.ndarray:
 
 
 def positive(value: float, name: str, *, allow_zero: bool = False) -> float:
-    """Return `value` as a float, checking it is finite and > 0 (or >= 0)."""
+    """Return `value` as a float, checking it is finite and > 0 (or >= 0).
+
+    Parameters
+    ----------
+    value : float
+        The number to check.
+    name : str
+        Name of the argument in the error message.
+    allow_zero : bool
+        Accept 0 as well (``value >= 0``).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If `value` is not finite or not > 0 (>= 0 with `allow_zero`).
+    """
     v = float(value)
     ok = np.isfinite(v) and (v >= 0 if allow_zero else v > 0)
     if not ok:
@@ -51,8 +106,84 @@ def positive(value: float, name: str, *, allow_zero: bool = False) -> float:
 
 
 def whole_number(value: float, name: str, *, minimum: int = 1) -> int:
-    """Return `value` as an int, checking it is a whole number >= `minimum`."""
+    """Return `value` as an int, checking it is a whole number >= `minimum`.
+
+    Parameters
+    ----------
+    value : float
+        The number to check; ``3.0`` is accepted as 3.
+    name : str
+        Name of the argument in the error message.
+    minimum : int
+        Smallest value allowed.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        If `value` is not finite, not whole, or smaller than `minimum`.
+    """
     v = float(value)
     if not np.isfinite(v) or v != round(v) or v < minimum:
         raise ValueError(f"{name} must be a whole number >= {minimum}; got {value!r}")
     return int(round(v))
+
+
+def as_point(point: np.ndarray | Sequence[float], k: int, name: str = "point") -> np.ndarray:
+    """Return `point` as a finite float vector of shape (k,).
+
+    Parameters
+    ----------
+    point : array_like, shape (k,)
+        A point in objective (or design) space.
+    k : int
+        Its required length.
+    name : str
+        Name of the argument in the error message.
+
+    Returns
+    -------
+    ndarray, shape (k,)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape or a value that is not finite.
+    """
+    arr = np.asarray(point, dtype=float)
+    if arr.shape != (k,):
+        raise ValueError(f"{name} must have shape ({k},); got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; got {arr.tolist()}")
+    return arr
+
+
+def as_front(F: np.ndarray | Sequence, name: str = "front") -> np.ndarray:
+    """Return `F` as a finite float array of shape (m, k), k >= 1.
+
+    Parameters
+    ----------
+    F : array_like, shape (m, k)
+        Objective values, one row per design; m = 0 rows are allowed.
+    name : str
+        Name of the argument in the error message.
+
+    Returns
+    -------
+    ndarray, shape (m, k)
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape or a value that is not finite (infeasible designs must be
+        dropped first).
+    """
+    F = np.asarray(F, dtype=float)
+    if F.ndim != 2 or F.shape[1] < 1:
+        raise ValueError(f"{name} must have shape (m, k); got shape {F.shape}")
+    if not np.all(np.isfinite(F)):
+        raise ValueError(f"{name} must be finite (drop infeasible designs first)")
+    return F

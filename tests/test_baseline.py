@@ -4,9 +4,9 @@ import moocore
 import numpy as np
 import pytest
 
-from scmpaper import baseline, indicators
-from scmpaper.pareto import nondominated
-from scmpaper.testproblems import segment_problem, triangle_problem
+from scmpaper.cellmapping.pareto import nondominated
+from scmpaper.evaluation import baseline, indicators
+from scmpaper.evaluation.testproblems import segment_problem, triangle_problem
 
 
 def analytic_segment_front(n=2001):

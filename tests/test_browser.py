@@ -50,8 +50,8 @@ def page_under_test(tmp_path_factory) -> PageUnderTest:
     Its responses are sampled every 0.01 s (2001 points over T_ss = 20 s), so the drawn
     peak time may be one sample from t_p; M_p comes from the stored peak sample.
     """
+    from scmpaper.app.book import render_site
     from scmpaper.problems import pid_oscillator
-    from scmpaper.render import render_site
 
     out = tmp_path_factory.mktemp("site")
     pages = render_site(ROOT / "notebooks", out, only="03_pid_oscillator",

@@ -2,17 +2,17 @@
 
 import numpy as np
 import pytest
+from conftest import dominates_rows
 from scipy.spatial import cKDTree
 
-from scmpaper.cellmap import (
+from scmpaper.cellmapping.cellmap import (
     descent_map,
     dominance_map,
     fd_jacobian,
-    pareto_dominates,
     positions,
 )
-from scmpaper.grid import SINK, CellGrid
-from scmpaper.testproblems import segment_problem, triangle_problem
+from scmpaper.cellmapping.grid import SINK, CellGrid
+from scmpaper.evaluation.testproblems import segment_problem, triangle_problem
 
 # f(x) = [x^T A x + b x, (x - c)^2 summed]: quadratics, so central differences are exact and
 # one-sided ones are off by exactly h f''/2.
@@ -97,9 +97,9 @@ def test_maps_move_to_dominating_neighbours_only(mapper, problem, div):
     # Every move is to one of the 3^q - 1 neighbours and Pareto-dominates the cell.
     step = g.multi_index(image[moved]) - g.multi_index(cells[moved])
     assert np.all(np.abs(step) <= 1)
-    assert np.all(pareto_dominates(F[image[moved]], F[moved]))
+    assert np.all(dominates_rows(F[image[moved]], F[moved]))
     # Fixed points include every cell no other cell dominates (brute force).
-    dominated = np.array([np.any(pareto_dominates(F, F[i][None])) for i in range(cells.size)])
+    dominated = np.array([np.any(dominates_rows(F, F[i][None])) for i in range(cells.size)])
     assert np.all(~moved[~dominated])
     assert moved.sum() > 0.8 * cells.size  # most cells flow somewhere
 
@@ -182,7 +182,7 @@ def test_descent_map_longer_trial_steps():
     moved = image != cells
     jump = np.max(np.abs(g.multi_index(image[moved]) - g.multi_index(cells[moved])), axis=1)
     assert jump.max() == 4 and set(np.unique(jump)) <= {1, 2, 4}
-    assert np.all(pareto_dominates(F[image[moved]], F[moved]))
+    assert np.all(dominates_rows(F[image[moved]], F[moved]))
 
 
 def test_dominance_map_matches_brute_force_choice():
@@ -262,4 +262,4 @@ def test_metrics_agree_on_square_cells_and_differ_on_elongated_ones():
     assert np.any(a != b)
     for image in (a, b):
         moved = image != g2.all_cells()
-        assert np.all(pareto_dominates(F2[image[moved]], F2[moved]))
+        assert np.all(dominates_rows(F2[image[moved]], F2[moved]))

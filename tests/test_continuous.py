@@ -1,4 +1,4 @@
-"""Tests of scmpaper.continuous: exact step responses and step objectives.
+"""Tests of scmpaper.control.continuous: exact step responses and step objectives.
 
 References used: python-control's simulated step response, scipy's matrix
 exponential, scipy.integrate.quad, scipy.optimize, closed-form answers for first
@@ -12,9 +12,9 @@ import scipy.integrate
 import scipy.linalg
 import scipy.optimize
 
-from scmpaper import continuous
-from scmpaper.controllers import pid_closed_loop
-from scmpaper.plants import oscillator
+from scmpaper.control import continuous
+from scmpaper.control.controllers import pid_closed_loop
+from scmpaper.control.plants import oscillator
 
 FIG8 = np.array([[40.0, 2.8796, 1.9792]])
 T_SS = 20.0
@@ -348,8 +348,8 @@ def test_step_response_bad_times():
 
 def test_negative_reference_by_linearity():
     """A step of -2 peaks where y is most negative: same t_p and M_p, twice the e_IAE."""
-    from scmpaper import plants
-    from scmpaper.controllers import pid_closed_loop
+    from scmpaper.control import plants
+    from scmpaper.control.controllers import pid_closed_loop
 
     loops = pid_closed_loop(plants.oscillator(), np.array([[40.0, 2.8796, 1.9792],
                                                            [20.0, 10.0, 1.5]]))

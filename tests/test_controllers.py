@@ -1,4 +1,4 @@
-"""Controller structures of scmpaper.controllers against python-control's block algebra.
+"""Controller structures of scmpaper.control.controllers against python-control's block algebra.
 
 Each structure's closed loop (r -> y and r -> u) is compared with the transfer functions
 built by python-control from the plant and the controller (``feedback``), through step
@@ -9,8 +9,8 @@ import control
 import numpy as np
 import pytest
 
-from scmpaper.continuous import step_response
-from scmpaper.controllers import STRUCTURES, controller_basis, controller_closed_loop
+from scmpaper.control.continuous import step_response
+from scmpaper.control.controllers import STRUCTURES, controller_basis, controller_closed_loop
 
 # DC motor speed (CTMS): relative degree 2
 MOTOR = control.tf([0.01], [0.005, 0.06, 0.1001])

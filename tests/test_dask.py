@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from scmpaper.scm import solve
-from scmpaper.testproblems import triangle_problem
+from scmpaper.cellmapping.scm import solve
+from scmpaper.evaluation.testproblems import triangle_problem
 
 distributed = pytest.importorskip("distributed")
 

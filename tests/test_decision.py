@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from scmpaper import decision
+from scmpaper.evaluation import decision
+from scmpaper.show.parallel_coordinates import parallel_coordinates
 
 
 def _circle_front(m=201):
@@ -66,7 +67,7 @@ def test_constraint_mask():
 def test_parallel_coordinates_figure():
     F = _circle_front(11)
     X = np.column_stack([np.arange(11.0), np.arange(11.0) ** 2])
-    fig = decision.parallel_coordinates(F, ["a", "b"], pareto_set=X, variable_names=["x", "y"],
+    fig = parallel_coordinates(F, ["a", "b"], pareto_set=X, variable_names=["x", "y"],
                                         constraints={"a": 0.5}, marks={"knee": 5})
     trace = fig.data[0]
     assert trace.type == "parcoords"
@@ -74,4 +75,4 @@ def test_parallel_coordinates_figure():
     np.testing.assert_allclose(trace.dimensions[2].constraintrange, [F[:, 0].min(), 0.5])
     assert list(np.asarray(trace.line.color)).count(1.0) == 1
     with pytest.raises(ValueError, match="finite"):
-        decision.parallel_coordinates(np.array([[np.inf, 1.0]]), ["a", "b"])
+        parallel_coordinates(np.array([[np.inf, 1.0]]), ["a", "b"])

@@ -1,4 +1,4 @@
-"""Tests of the scmpaper.delay package: CTA (4)-(5) against exact delay references.
+"""Tests of the scmpaper.control.delay package: CTA (4)-(5) against exact delay references.
 
 References used: the closed-form transfer function of a chain of lags, e^{-s tau},
 Lambert W roots checked by their residual, Newton roots of the quasi-polynomial
@@ -15,8 +15,8 @@ import control
 import numpy as np
 import pytest
 
-from scmpaper import delay as d
-from scmpaper.plants import foptd
+from scmpaper.control import delay as d
+from scmpaper.control.plants import foptd
 
 SCALAR_CASES = [  # (a, b, tau): stable complex, unstable complex, unstable real, stable real
     (-1.0, -2.0, 1.0),
@@ -324,7 +324,7 @@ def test_cta_spectral_abscissa_against_exact_roots():
 
 
 def test_package_reexports_submodules():
-    from scmpaper.delay import cta, pade, pi_foptd, roots, simulate
+    from scmpaper.control.delay import cta, pade, pi_foptd, roots, simulate
 
     for mod in (cta, pade, pi_foptd, roots, simulate):
         for name in mod.__all__:

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from scmpaper.descent import DescentDirection, fliege_svaiter, min_norm_point
+from scmpaper.cellmapping.descent import DescentDirection, fliege_svaiter, min_norm_point
 
 
 def random_jacobians(rng, n, k, q):

@@ -1,4 +1,4 @@
-"""Tests of scmpaper.digital against scipy, python-control and plain simulation loops."""
+"""Tests of scmpaper.control.digital against scipy, python-control and plain simulation loops."""
 
 from collections import deque
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from scmpaper import digital
+from scmpaper.control import digital
 
 RNG = np.random.default_rng(20130905)
 
@@ -277,7 +277,7 @@ def test_step_objectives_empty_and_bad_input():
 
 
 def test_stable_poles_rule():
-    from scmpaper import digital
+    from scmpaper.control import digital
 
     lam = np.array([[0.5, 0.0], [0.999, -1.0], [0.3 + 0.9j, 0.3 - 0.9j]])
     np.testing.assert_array_equal(digital.stable_poles(lam), [True, False, True])

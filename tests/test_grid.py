@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from scmpaper.grid import SINK, CellGrid
+from scmpaper.cellmapping.grid import SINK, CellGrid
 
 BOUNDS = [[-1.0, 2.0], [0.0, 1.0], [10.0, 50.0]]
 DIVS = [3, 4, 5]

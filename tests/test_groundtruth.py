@@ -2,15 +2,10 @@
 
 import numpy as np
 import pytest
+from conftest import brute_nondominated
 
-from scmpaper.groundtruth import brute_force, compare
-from scmpaper.testproblems import segment_problem
-
-
-def _dominated_bruteforce(F):
-    le = np.all(F[:, None, :] <= F[None, :, :], axis=2)
-    lt = np.any(F[:, None, :] < F[None, :, :], axis=2)
-    return np.any(le & lt, axis=0)  # column i is dominated by some row j
+from scmpaper.evaluation.groundtruth import brute_force, compare
+from scmpaper.evaluation.testproblems import segment_problem
 
 
 def test_brute_force_is_the_nondominated_set_of_all_centres():
@@ -18,7 +13,7 @@ def test_brute_force_is_the_nondominated_set_of_all_centres():
     truth = brute_force(problem, problem.bounds, (23, 17), chunk_size=50)
     centres = truth.grid.centres(truth.grid.all_cells())
     F = problem(centres)
-    expected = np.flatnonzero(~_dominated_bruteforce(F))
+    expected = np.flatnonzero(brute_nondominated(F))
     np.testing.assert_array_equal(truth.cells, expected)
     np.testing.assert_array_equal(truth.front, F[expected])
     assert truth.n_evaluations == 23 * 17

@@ -9,15 +9,15 @@ from pymoo.indicators.igd import IGD
 from pymoo.indicators.igd_plus import IGDPlus
 from scipy.spatial.distance import cdist, directed_hausdorff
 
-from scmpaper.indicators import (
+from scmpaper.evaluation.indicators import (
     averaged_hausdorff,
     gd,
     hausdorff,
     hypervolume,
     igd,
     igd_plus,
-    normalise,
 )
+from scmpaper.evaluation.normalisation import ideal_nadir, normalise, normalised_front
 
 
 def front_sets(seed, k, n=300, m=500):
@@ -114,6 +114,17 @@ def test_normalise():
     assert N[2, 0] == np.inf and N[2, 1] == 0.5
 
 
+def test_flat_axis_is_shifted_not_scaled():
+    # one rule for every caller: a constant objective sits at 0, others keep its units
+    F = np.array([[1.0, 5.0], [3.0, 5.0]])
+    Fn, ideal, nadir = normalised_front(F)
+    np.testing.assert_array_equal(Fn, [[0.0, 0.0], [1.0, 0.0]])
+    np.testing.assert_array_equal(normalise([[2.0, 7.5]], ideal, nadir), [[0.5, 2.5]])
+    np.testing.assert_array_equal(ideal_nadir([[1.0, np.inf], [2.0, 3.0]])[1], [2.0, 3.0])
+    with pytest.raises(ValueError, match="at least one finite row"):
+        ideal_nadir(np.full((2, 2), np.nan))
+
+
 def test_empty_and_bad_input():
     ref = np.eye(2)
     assert igd(np.zeros((0, 2)), ref) == np.inf
@@ -127,7 +138,7 @@ def test_empty_and_bad_input():
         hypervolume(ref, [1.0, 1.0, 1.0])
     with pytest.raises(ValueError, match="k <= 3"):
         hypervolume(np.zeros((2, 4)), np.ones(4))
-    with pytest.raises(ValueError, match="nadir must exceed ideal"):
-        normalise(ref, [0.0, 1.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="nadir must be >= ideal"):
+        normalise(ref, [0.0, 1.0], [1.0, 0.5])
     with pytest.raises(ValueError, match="p must be"):
         averaged_hausdorff(ref, ref, p=0.5)

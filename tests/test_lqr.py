@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from scmpaper import digital, lqr
+from scmpaper.control import digital, lqr
 
 RNG = np.random.default_rng(21)
 

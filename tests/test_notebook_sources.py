@@ -6,7 +6,7 @@ If this fails after editing a notebook, refresh the reference on purpose:
 
 import pytest
 
-from scmpaper.regression import REFERENCES, reference_for, scripts, source_mismatches
+from scmpaper.app.references import REFERENCES, reference_for, scripts, source_mismatches
 
 SCRIPTS = scripts()
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from scmpaper import objectives as O
+from scmpaper.control import objectives as O
 from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem
 
 ALL = tuple(O.REGISTRY)
@@ -151,7 +151,7 @@ def test_discrete_objectives_match_python_control():
 
 
 def test_default_objectives_are_the_paper_routines():
-    from scmpaper import continuous, digital
+    from scmpaper.control import continuous, digital
 
     p = pid_oscillator()
     X = np.array([[40.0, 2.8796, 1.9792], [20.0, 10.0, 1.5]])

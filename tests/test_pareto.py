@@ -3,22 +3,13 @@
 import moocore
 import numpy as np
 import pytest
+from conftest import brute_nondominated
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
-from scmpaper.pareto import dominates, nondominated, pareto_front
-
-
-def brute_nondominated(F):
-    """O(n^2) Definition 1 (b) of the paper, straight from the text."""
-    F = np.asarray(F, dtype=float)
-    ok = np.all(np.isfinite(F), axis=1)
-    le = np.all(F[:, None, :] <= F[None, :, :], axis=2)
-    lt = np.any(F[:, None, :] < F[None, :, :], axis=2)
-    dominated_by = (le & lt) & ok[:, None]  # [j, i]: row j dominates row i
-    return ok & ~dominated_by.any(axis=0)
+from scmpaper.cellmapping.pareto import dominates, nondominated, pareto_front
 
 
 @st.composite

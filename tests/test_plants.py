@@ -4,8 +4,8 @@ import control
 import numpy as np
 import pytest
 
-from scmpaper import plants
-from scmpaper.controllers import pid_closed_loop
+from scmpaper.control import plants
+from scmpaper.control.controllers import pid_closed_loop
 
 
 def test_oscillator_matches_transfer_function():

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from scmpaper import indicators
-from scmpaper.quality import REF_POINT, ReferenceFront, median_iqr
+from scmpaper.evaluation import indicators
+from scmpaper.evaluation.quality import REF_POINT, ReferenceFront, median_iqr
 
 
 def _front(n, rng):

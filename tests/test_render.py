@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from scmpaper import cli, render
+from scmpaper.app import book as render
+from scmpaper.app import cli
 
 DATA = Path(__file__).parent / "data"
 # src / href of script and link tags that point off the machine (absolute or protocol-relative)
@@ -84,7 +85,7 @@ def test_atomic_write_replaces_whole_file(tmp_path):
 def test_summary_is_the_lead_paragraph_without_its_marker():
     import nbformat
 
-    from scmpaper.render import notebook_summary
+    from scmpaper.app.book import notebook_summary
 
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(
         "# Title\n\n*In one line:* the short\nstory.\n\nLonger text.")])

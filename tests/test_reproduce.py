@@ -11,8 +11,10 @@ import pytest
 import scipy.integrate
 import scipy.linalg
 
-from scmpaper import paper, reproduce
-from scmpaper.grid import CellGrid
+from scmpaper.app import results
+from scmpaper.cellmapping.grid import CellGrid
+from scmpaper.paper import printed as paper
+from scmpaper.paper import reproduce, tables
 
 
 def _truth(problem, divisions):
@@ -54,7 +56,7 @@ def test_sect41_pareto_designs_are_stable(sect41):
 
 
 def test_sect41_table_rows(sect41):
-    rows = {r[0]: r for r in reproduce.table_sect41(sect41)}
+    rows = {r[0]: r for r in tables.table_sect41(sect41)}
     np.testing.assert_allclose(rows["Fig. 4 k_x from its weights"][2], [53.62, 110.93],
                                atol=5e-3)
     assert rows["Fig. 4 t_p [s]"][2] == pytest.approx(1.05)
@@ -91,7 +93,7 @@ def test_sect42_against_ground_truth(sect42):
 
 
 def test_sect42_table_rows(sect42):
-    rows = {r[0]: r for r in reproduce.table_sect42(sect42)}
+    rows = {r[0]: r for r in tables.table_sect42(sect42)}
     assert rows["Fig. 8 t_p [s]"][2] == pytest.approx(0.1555, abs=5e-4)
     assert rows["Fig. 8 M_p"][2] == 0.0
     # e_IAE of Fig. 8 by adaptive quadrature of the closed-form response
@@ -117,5 +119,5 @@ def test_sect42_pareto_designs_are_stable(sect42):
 
 def test_saved_results_are_current(sect41, sect42):
     """data/ holds what the current code computes (regenerate: scmpaper reproduce)."""
-    assert reproduce.same_cells(reproduce.load_saved("sect41"), sect41)
-    assert reproduce.same_cells(reproduce.load_saved("sect42"), sect42)
+    assert results.same_cells(results.load_saved("sect41"), sect41)
+    assert results.same_cells(results.load_saved("sect42"), sect42)

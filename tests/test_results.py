@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from scmpaper import __version__
-from scmpaper.results import load_table, save_table
+from scmpaper.app.results import load_table, save_table
 
 
 def test_round_trip(tmp_path):

@@ -5,33 +5,15 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
+from conftest import brute_nondominated
 from scipy.spatial import cKDTree
 
-from scmpaper.cellmap import descent_map
-from scmpaper.grid import CellGrid
-from scmpaper.scm import SCMResult, solve
-from scmpaper.testproblems import FonsecaFleming, segment_problem, triangle_problem
+from scmpaper.cellmapping.cellmap import descent_map
+from scmpaper.cellmapping.grid import CellGrid
+from scmpaper.cellmapping.scm import SCMResult, solve
+from scmpaper.evaluation.testproblems import FonsecaFleming, segment_problem, triangle_problem
 
 MAPS = ["descent", "dominance"]
-
-
-def brute_nondominated(F, block=256):
-    """Non-dominated mask by comparing every pair (in blocks), independent of scmpaper.pareto."""
-    F = np.where(np.isnan(F), np.inf, F)
-    finite = np.all(np.isfinite(F), axis=1)
-    G = F[finite]
-    keep = np.zeros(G.shape[0], dtype=bool)
-    for lo in range(0, G.shape[0], block):
-        B = G[lo:lo + block]
-        le = np.ones((B.shape[0], G.shape[0]), dtype=bool)
-        lt = np.zeros_like(le)
-        for j in range(G.shape[1]):  # one objective at a time: 2-D comparisons are fast
-            le &= G[None, :, j] <= B[:, None, j]
-            lt |= G[None, :, j] < B[:, None, j]
-        keep[lo:lo + block] = ~np.any(le & lt, axis=1)
-    out = np.zeros(F.shape[0], dtype=bool)
-    out[finite] = keep
-    return out
 
 
 def sweep_nondominated_2d(F):
@@ -87,7 +69,7 @@ class Counting:
 def test_first_round_equals_brute_force_filter(mapper, problem, div):
     # Both maps only move a cell to a dominating one, so on the full grid the periodic cells
     # contain every non-dominated centre and filtering them gives exactly that set.
-    r = solve(problem, problem.bounds, div, map=mapper, progress=False)
+    r = solve(problem, problem.bounds, div, cell_map=mapper, progress=False)
     g, X, F = all_centres(problem, div)
     np.testing.assert_array_equal(r.cells, np.flatnonzero(brute_nondominated(F)))
     np.testing.assert_allclose(r.pareto_set, X[r.cells])
@@ -107,8 +89,8 @@ def hausdorff_parts(problem, result):
 @pytest.mark.parametrize("problem, div, factor", [(segment_problem(), (40, 40), 3),
                                                   (triangle_problem(), (16, 16, 16), 3)])
 def test_known_pareto_sets_and_refinement(mapper, problem, div, factor):
-    coarse = solve(problem, problem.bounds, div, map=mapper, progress=False)
-    fine = solve(problem, problem.bounds, div, refine=[factor], map=mapper, progress=False)
+    coarse = solve(problem, problem.bounds, div, cell_map=mapper, progress=False)
+    fine = solve(problem, problem.bounds, div, refine=[factor], cell_map=mapper, progress=False)
     for r in (coarse, fine):
         d_out, d_cover = hausdorff_parts(problem, r)
         diag = r.grid.diagonal
@@ -149,7 +131,7 @@ def test_known_pareto_sets_with_the_groups_trial_step_rule(problem, div, factor)
 @pytest.mark.parametrize("n_var, div", [(2, (40, 40)), (3, (16, 16, 16))])
 def test_fonseca_fleming_against_brute_force_on_fine_grid(mapper, n_var, div):
     problem = FonsecaFleming(n_var)
-    r = solve(problem, problem.bounds, div, refine=[3], map=mapper, progress=False)
+    r = solve(problem, problem.bounds, div, refine=[3], cell_map=mapper, progress=False)
     g, X, F = all_centres(problem, r.grid.divisions)
     ref = X[sweep_nondominated_2d(F)]  # non-dominated centres of the whole fine grid
     dist_ref = cKDTree(ref).query(r.pareto_set)[0].max()
@@ -165,8 +147,8 @@ def test_fonseca_fleming_against_brute_force_on_fine_grid(mapper, n_var, div):
 def test_cache_evaluates_each_centre_once():
     problem = segment_problem()
     fun = Counting(problem)
-    r = solve(fun, problem.bounds, (20, 20), refine=[3, 2], map="dominance", progress=False,
-              chunk_size=97)
+    r = solve(fun, problem.bounds, (20, 20), refine=[(3, 3), (2, 2)], cell_map="dominance",
+              progress=False, chunk_size=97)
     X = np.concatenate(fun.rows)
     assert fun.n_rows == r.n_evaluations
     assert np.unique(np.round(X, 12), axis=0).shape[0] == X.shape[0]  # no repeated centre
@@ -222,7 +204,7 @@ def test_nan_counts_as_infeasible():
 @pytest.mark.parametrize("mapper", MAPS)
 def test_all_nan(mapper):
     r = solve(lambda X: np.full((len(X), 2), np.nan), [[0, 1], [0, 1]], (5, 5), refine=[2],
-              map=mapper, progress=False)
+              cell_map=mapper, progress=False)
     assert r.n_pareto == 0 and r.n_nan == 25 and r.rounds[1].n_cells == 0
     assert r.pareto_set.shape == (0, 2) and r.pareto_front.shape == (0, 2)
 
@@ -235,7 +217,7 @@ def test_all_nan(mapper):
     ({"divisions": (4, 4, 4)}, "divisions"),
     ({"refine": [(3, 0)]}, "refine"),
     ({"refine": [(3, 3, 3)]}, "refine"),
-    ({"map": "gradient"}, "map"),
+    ({"cell_map": "gradient"}, "cell_map"),
     ({"descent_backend": "scipy"}, "descent_backend"),
     ({"chunk_size": 0}, "chunk_size"),
     ({"executor": object()}, "executor"),

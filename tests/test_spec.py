@@ -6,11 +6,12 @@ import control
 import numpy as np
 import pytest
 
-from scmpaper import cli
-from scmpaper.results import load_table
-from scmpaper.spec import load_spec, spec_from_dict
+from scmpaper.app import cli
+from scmpaper.app.problem_files import load_spec, spec_from_dict
+from scmpaper.app.results import load_table
 
 DATA = Path(__file__).parent / "data"
+EXAMPLES = Path(__file__).parents[1] / "examples"
 
 
 def _base():
@@ -22,7 +23,7 @@ def _base():
 
 
 def test_example_files_build_the_problems_they_describe():
-    spec = load_spec(DATA / "dc_motor.toml")
+    spec = load_spec(EXAMPLES / "dc_motor.toml")
     p = spec.problem
     assert p.controller == "pidf" and p.filter_N == 100.0
     assert p.objective_names == ("ITAE", "M_p", "u_max", "phase_margin")

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from scmpaper.unravel import cycle_mask, unravel, unravel_reference
+from scmpaper.cellmapping.unravel import cycle_mask, unravel, unravel_reference
 
 BOTH = [unravel_reference, unravel]
 

@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 
-from scmpaper import views
+from scmpaper.show import views
 
 
 class Response(NamedTuple):

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import matplotlib.pyplot as plt
 import numpy as np
 
-from scmpaper.views import linked_view
+from scmpaper.show.views import linked_view
 
 
 class Response(NamedTuple):

@@ -1,0 +1,9 @@
+"""The application: the command line, problem files, results on disk and the book.
+
+* :mod:`.cli` -- ``scmpaper render | reproduce | references | solve``;
+* :mod:`.problem_files` -- design problems described in TOML;
+* :mod:`.results` -- result tables with their metadata (``data/``);
+* :mod:`.notebooks` -- reading and executing the percent scripts;
+* :mod:`.references` -- the executed nbval references;
+* :mod:`.book` -- the rendered site of the notebooks.
+"""

@@ -1,0 +1,191 @@
+"""Command line: ``scmpaper <command> ...``.
+
+Commands
+--------
+render
+    Execute the notebooks and write the offline HTML site (:mod:`scmpaper.app.book`).
+references
+    Re-execute the notebooks and refresh their nbval references
+    (:mod:`scmpaper.app.references`).
+reproduce
+    Run the paper's examples and write their Pareto sets and fronts to data/
+    (:mod:`scmpaper.paper.reproduce`).
+solve
+    Solve a design problem described in a TOML file (:mod:`scmpaper.app.problem_files`) and write
+    its Pareto set and front to CSV.
+
+Each command is a function ``_cmd_<name>(args) -> int`` registered in :func:`build_parser`;
+add a command by adding a subparser there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from .book import render_site
+
+    t0 = time.perf_counter()
+    try:
+        pages = render_site(args.notebooks, args.out, only=args.only, timeout=args.timeout,
+                            progress=lambda line: print(line, flush=True))
+    except ValueError as exc:
+        print(f"scmpaper render: {exc}", file=sys.stderr)
+        return 2
+    failed = [p.name for p in pages if p.error]
+    print(f"{len(pages)} notebook(s) in {args.out}/, {time.perf_counter() - t0:.1f} s"
+          + (f"; failed: {', '.join(failed)}" if failed else ""))
+    return 1 if failed else 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from ..paper import reproduce
+    from .results import FILES, save_run
+
+    names = args.examples or list(FILES)
+    unknown = sorted(set(names) - set(FILES))
+    if unknown:
+        print(f"scmpaper reproduce: unknown example(s) {unknown}; choose from "
+              f"{list(FILES)}", file=sys.stderr)
+        return 2
+    for name in names:
+        print(f"{name}: solving ...", flush=True)
+        run = reproduce.sect41(progress=True) if name == "sect41" else \
+            reproduce.sect42(progress=True)
+        path = save_run(run, Path(args.data) / FILES[name])
+        print(f"{name}: {run.result.pareto_set.shape[0]} Pareto cells, "
+              f"{run.result.n_evaluations} evaluations, {run.seconds:.1f} s -> {path}")
+    return 0
+
+
+def _cmd_references(args: argparse.Namespace) -> int:
+    from .references import build_references
+
+    paths = build_references(args.only, progress=lambda line: print(line, flush=True))
+    if not paths:
+        print(f"scmpaper references: no notebook matches {args.only!r}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..cellmapping import scm
+    from ..evaluation import decision
+    from .problem_files import load_spec
+    from .results import save_table
+
+    try:
+        spec = load_spec(args.problem)
+    except ValueError as exc:
+        print(f"scmpaper solve: {exc}", file=sys.stderr)
+        return 2
+    p = spec.problem
+    t0 = time.perf_counter()
+    res = scm.solve(p, cell_map=spec.cell_map, progress=args.progress)
+    seconds = time.perf_counter() - t0
+    X, F = res.pareto_set, res.pareto_front
+    finite = np.all(np.isfinite(F), axis=1)
+    X, F = X[finite], F[finite]
+    names = list(p.variable_names) + list(p.objective_names)
+    meta = {"problem": p.name, "source": str(args.problem), "controller": p.controller,
+            "bounds": p.bounds.tolist(), "divisions": list(p.divisions),
+            "refine": [list(r) for r in p.refine], "cell_map": spec.cell_map,
+            "objectives": list(p.objective_names), "t_final": p.t_final,
+            "n_pareto": int(X.shape[0]), "n_evaluations": int(res.n_evaluations),
+            "regenerate": f"scmpaper solve {args.problem}"}
+    path = save_table(Path(args.out) / "pareto.csv", names, np.hstack([X, F]), meta)
+    print(f"{p.name}: {X.shape[0]} Pareto cells from {res.n_evaluations} evaluations "
+          f"in {seconds:.1f} s -> {path}")
+    if X.shape[0] == 0:
+        print("no stable design in the Pareto set")
+        return 1
+    for j, name in enumerate(p.objective_names):
+        print(f"  {name:>12s}: {F[:, j].min():.4g} .. {F[:, j].max():.4g}")
+    mask = np.ones(X.shape[0], dtype=bool)
+    if spec.constraints:
+        mask = decision.constraint_mask(F, p.objective_names, spec.constraints)
+        text = ", ".join(f"{n} {op} {v:g}" for n, op, v in spec.constraints)
+        print(f"  {int(mask.sum())} of {X.shape[0]} designs meet {text}")
+    if mask.any():
+        idx = np.flatnonzero(mask)
+        k = idx[decision.knee_point(F[idx])]
+        fmt = lambda ns, vs: ", ".join(f"{n}={v:.4g}" for n, v in zip(ns, vs, strict=True))  # noqa: E731
+        print(f"  knee point: {fmt(p.variable_names, X[k])}\n"
+              f"              {fmt(p.objective_names, F[k])}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one subparser per command."""
+    parser = argparse.ArgumentParser(prog="scmpaper", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("render", help="execute the notebooks and write the offline HTML site",
+                       description="Execute notebooks/*.py (jupytext percent scripts) and write "
+                                   "an offline HTML site with an index page.")
+    p.add_argument("--out", default="site", help="site folder (default: site/, git-ignored)")
+    p.add_argument("--notebooks", default="notebooks", help="folder of percent scripts")
+    p.add_argument("--only", metavar="PATTERN", help="glob on notebook names, e.g. '03*'")
+    p.add_argument("--timeout", type=int, default=1800, help="seconds allowed per cell")
+    p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser("reproduce", help="run the paper's examples and save them under data/",
+                       description="Solve the Sect. 4.1 and 4.2 problems with SCM on the "
+                                   "paper's grids and write data/sect4*_pareto.csv.")
+    p.add_argument("examples", nargs="*", metavar="EXAMPLE",
+                   help="sect41 and/or sect42 (default: both)")
+    p.add_argument("--data", default=str(_data_dir()), help="output folder (default: data/)")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("references", help="re-execute notebooks and refresh nbval references",
+                       description="Execute notebooks/NN_*.py and write their executed "
+                                   "references to notebooks/reference/ (for pytest --nbval).")
+    p.add_argument("--only", metavar="PATTERN", help="glob on notebook names, e.g. '03*'")
+    p.set_defaults(func=_cmd_references)
+
+    p = sub.add_parser("solve", help="solve a design problem described in a TOML file",
+                       description="Read a problem file (plant, controller, box, grid, "
+                                   "objectives; see scmpaper.app.problem_files), solve it "
+                                   "with SCM and write DIR/pareto.csv with the Pareto set "
+                                   "and front.")
+    p.add_argument("problem", help="problem file (TOML), e.g. examples/dc_motor.toml")
+    p.add_argument("--out", default=".", metavar="DIR", help="output folder (default: .)")
+    p.add_argument("--progress", action="store_true", help="show progress bars")
+    p.set_defaults(func=_cmd_solve)
+    return parser
+
+
+def _data_dir() -> Path:
+    from .results import DATA
+
+    return DATA
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``scmpaper`` console script.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The command line without the program name, e.g. ``["solve", "problem.toml"]``;
+        ``sys.argv[1:]`` if None.
+
+    Returns
+    -------
+    int
+        The exit status of the command: 0 on success, 1 when the command ran but found a
+        failure (a notebook that failed, no stable design), 2 for bad input.
+    """
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

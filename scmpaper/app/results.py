@@ -1,0 +1,185 @@
+"""Small, documented result files, such as those under ``data/``.
+
+A result file is a CSV table (one row per Pareto cell: design parameters, then
+objectives) preceded by ``# key: value`` header lines that record what produced
+it: the problem, the grid and refinement, the package version and the date.
+Files are written atomically (a temporary file in the same folder, then
+``os.replace``), so an interrupted run never leaves a half-written file.
+
+:func:`save_run` writes a reproduction run (:mod:`scmpaper.paper.reproduce`);
+:func:`load_saved` reads the repository's ``data/`` files and :func:`same_cells` checks a
+run against one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from .._files import atomic_write
+from ..paper.reproduce import Run
+from ..problems import LQRDelayProblem, PIDProblem
+
+
+def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarray,
+               meta: Mapping[str, Any], *, digits: int = 7) -> Path:
+    """Write `values` (m, len(columns)) with a metadata header to `path`, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        Target file; its folder is created if needed.
+    columns : sequence of str
+        Column names.
+    values : ndarray, shape (m, len(columns))
+    meta : mapping
+        Header entries; values are stored as JSON. ``scmpaper_version`` is added.
+    digits : int
+        Significant digits written (cell centres and objective values: 7 digits
+        are far finer than the grid resolution).
+    """
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 2 or values.shape[1] != len(columns):
+        raise ValueError(f"values must have shape (m, {len(columns)}); got {values.shape}")
+    path = Path(path)
+    header = {"scmpaper_version": __version__, **meta}
+    lines = [f"# {key}: {json.dumps(val)}" for key, val in header.items()]
+    lines.append(",".join(columns))
+    lines += [",".join(f"{v:.{digits}g}" for v in row) for row in values]
+    atomic_write(path, "\n".join(lines) + "\n")
+    return path
+
+
+def load_table(path: str | os.PathLike) -> tuple[dict[str, Any], list[str], np.ndarray]:
+    """Read a file written by :func:`save_table`: (meta, columns, values).
+
+    Parameters
+    ----------
+    path : str or path-like
+        A CSV file whose ``# key: value`` header lines hold JSON values.
+
+    Returns
+    -------
+    meta : dict
+        The header entries, decoded from JSON.
+    columns : list of str
+        The column names.
+    values : ndarray, shape (n, len(columns))
+        The rows.
+    """
+    meta: dict[str, Any] = {}
+    with open(path) as fh:
+        line = fh.readline()
+        while line.startswith("# "):
+            key, _, val = line[2:].partition(": ")
+            meta[key] = json.loads(val)
+            line = fh.readline()
+        columns = line.strip().split(",")
+        values = np.loadtxt(fh, delimiter=",", ndmin=2)
+    return meta, columns, values.reshape(-1, len(columns))
+
+
+#: The repository's data folder (the package is installed editable from the checkout).
+DATA = Path(__file__).resolve().parents[2] / "data"
+#: The saved results of the paper's examples, by name.
+FILES = {"sect41": "sect41_lqr_pareto.csv", "sect42": "sect42_pid_pareto.csv"}
+
+
+def save_run(run: Run, path: str | os.PathLike) -> Path:
+    """Write the Pareto set and front of a reproduction run with its settings (CSV, atomic).
+
+    Parameters
+    ----------
+    run : Run
+        From :func:`scmpaper.paper.reproduce.run`.
+    path : path-like
+        Target file.
+
+    Returns
+    -------
+    Path
+    """
+    p = run.problem
+    meta = {
+        "problem": p.name,
+        "bounds": p.bounds.tolist(),
+        "divisions": list(p.divisions),
+        "refine": [list(r) for r in run.refine],
+        "map": run.cell_map,
+        "step_rule": run.step_rule,
+        "n_pareto": int(run.result.pareto_set.shape[0]),
+        "n_evaluations": int(run.result.n_evaluations),
+        "date": time.strftime("%Y-%m-%d"),
+        "regenerate": "scmpaper reproduce",
+    }
+    if isinstance(p, PIDProblem):
+        meta["t_final"] = p.t_final
+    if isinstance(p, LQRDelayProblem):
+        meta.update(dt=p.dt, t_final=p.t_final, tau=p.plant.tau)
+    values = np.hstack([run.result.pareto_set, run.result.pareto_front])
+    return save_table(path, list(p.variable_names) + list(p.objective_names), values, meta)
+
+
+def data_path(name: str) -> Path:
+    """Path of the saved result `name` ("sect41" or "sect42") in the repository's data/.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`FILES`.
+
+    Returns
+    -------
+    Path
+    """
+    if name not in FILES:
+        raise ValueError(f"name must be one of {sorted(FILES)}; got {name!r}")
+    return DATA / FILES[name]
+
+
+def load_saved(name: str) -> tuple[dict, list[str], np.ndarray]:
+    """Read the saved result `name`: (meta, columns, values).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`FILES`.
+
+    Returns
+    -------
+    tuple
+        See :func:`load_table`.
+    """
+    return load_table(data_path(name))
+
+
+def same_cells(saved: tuple[dict, list[str], np.ndarray], run: Run, rtol: float = 1e-6) -> bool:
+    """Whether a saved result holds the same Pareto cells and values as `run`.
+
+    Parameters
+    ----------
+    saved : tuple
+        From :func:`load_saved` or :func:`load_table`.
+    run : Run
+        A reproduction run.
+    rtol : float
+        Relative tolerance of the comparison (the file keeps 7 significant digits).
+
+    Returns
+    -------
+    bool
+    """
+    _, _, values = saved
+    ours = np.hstack([run.result.pareto_set, run.result.pareto_front])
+    if values.shape != ours.shape:
+        return False
+    a = values[np.lexsort(values[:, ::-1].T)]
+    b = ours[np.lexsort(ours[:, ::-1].T)]
+    return bool(np.allclose(a, b, rtol=rtol, atol=0))

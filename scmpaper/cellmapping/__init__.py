@@ -1,0 +1,23 @@
+"""The simple cell mapping method: grids, cell maps, unravelling and the Pareto filter.
+
+The method half of the package; it knows nothing of control. In the vocabulary of
+GAIO.jl, in the order the method uses them:
+
+* :mod:`.grid` -- :class:`CellGrid`: a box divided into cells, flat indices, the sink;
+* :mod:`.descent` -- Fliege-Svaiter common descent directions (13)-(14);
+* :mod:`.cellmap` -- the descent cell map (12) and the gradient-free dominance map;
+* :mod:`.unravel` -- Hsu's unravelling algorithm: groups, periods, step numbers;
+* :mod:`.pareto` -- dominance (Definition 1) and the exact non-dominance filter;
+* :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement.
+"""
+
+from .cellmap import descent_map, dominance_map
+from .descent import fliege_svaiter
+from .grid import SINK, CellGrid
+from .pareto import dominates, nondominated
+from .scm import RoundInfo, SCMResult, Solvable, solve
+from .unravel import Unravelled, unravel
+
+__all__ = ["SINK", "CellGrid", "RoundInfo", "SCMResult", "Solvable", "Unravelled",
+           "descent_map", "dominance_map", "dominates", "fliege_svaiter", "nondominated",
+           "solve", "unravel"]

@@ -1,0 +1,382 @@
+"""Simple cell maps for multi-objective optimisation (Sect. 3.1 of the paper).
+
+A cell set is a sorted int64 array ``cells`` of flat indices in a :class:`~.grid.CellGrid`
+with the objective values ``F`` (n, k) at their centres, non-finite values already replaced by
+``+inf``. A cell map gives every cell its image: a flat index in the same grid, or
+:data:`~.grid.SINK`. Two maps are provided, both built from the centre values alone:
+
+* :func:`descent_map`: the descent map (12) with the Fliege-Svaiter direction (13)-(14) of the
+  finite-difference Jacobian :func:`fd_jacobian` taken over the cell partition;
+* :func:`dominance_map`: a gradient-free map to the neighbour that dominates the cell most.
+
+With the default centre-only step rule, both maps only ever move a cell to a cell whose centre
+value **Pareto-dominates** its own (``<=`` in every objective, ``<`` in one), or leave it where
+it is. Dominance is a strict partial order, so such a map has no cycles longer than one: its
+periodic cells are exactly its fixed points (the paper's "almost always period-1" becomes
+"always"). It follows that on a full grid the non-dominated periodic cells are exactly the
+non-dominated cell centres: every trajectory ends at a fixed point that dominates its start.
+The group's own step rule (``step_rule="trial"`` of :func:`descent_map`) compares values at
+trial points off the lattice instead; it costs extra evaluations, can produce longer cycles,
+and leaves a thinner set of cells around the Pareto set. Hsu's unravelling
+(:mod:`scmpaper.cellmapping.unravel`) runs on any of these maps as it is.
+
+Cells whose own value is not finite map to the sink: they carry no information about a
+descent direction and can never be Pareto optimal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .descent import BACKENDS, fliege_svaiter
+from .grid import SINK, CellGrid
+from .pareto import dominates
+
+#: The cell maps of :func:`scmpaper.cellmapping.scm.solve`.
+MAPS = ("descent", "dominance")
+METRICS = ("cells", "physical")
+BOUNDARIES = ("project", "sink")
+STEP_RULES = ("centre", "trial")
+
+ValuesOutside = Callable[[np.ndarray], np.ndarray]
+"""Callback giving centre values (m, k), non-finite as +inf, of cells (m,) outside the set."""
+PointValues = Callable[[np.ndarray], np.ndarray]
+"""Callback giving objective values (m, k), non-finite as +inf, at points X (m, q)."""
+
+
+def positions(cells: np.ndarray, query: np.ndarray, n_cells: int | None = None) -> np.ndarray:
+    """Positions in the sorted cell set ``cells`` of flat indices ``query``; -1 if absent.
+
+    ``SINK`` entries of ``query`` give -1. When ``cells`` is the whole grid (its length equals
+    ``n_cells``) the position is the index itself and no search is needed.
+
+    Parameters
+    ----------
+    cells : ndarray of int64, shape (n,)
+        A cell set: sorted flat indices without repeats.
+    query : array_like of int
+        Flat indices to look up, any shape; may hold ``SINK``.
+    n_cells : int, optional
+        Number of cells of the grid, to recognise the whole grid.
+
+    Returns
+    -------
+    ndarray of int64, shape of `query`
+        ``cells[pos] == query`` where ``pos >= 0``.
+    """
+    query = np.asarray(query, dtype=np.int64)
+    if n_cells is not None and cells.size == n_cells:
+        return query.copy()
+    if cells.size == 0:
+        return np.full(query.shape, -1, dtype=np.int64)
+    pos = np.searchsorted(cells, query)
+    pos = np.minimum(pos, cells.size - 1)
+    return np.where((cells[pos] == query) & (query >= 0), pos, -1)
+
+
+def check_map_options(cell_map: str = "descent", *, descent_backend: str = "fast",
+                      metric: str = "cells", max_step: float = 1.0,
+                      boundary: str = "project", step_rule: str = "centre") -> None:
+    """Check the options of a cell map (all of them, before any evaluation).
+
+    Parameters
+    ----------
+    cell_map : {"descent", "dominance"}
+        The map; the other options matter for ``"descent"`` only.
+    descent_backend : {"fast", "cvxpy"}
+        Solver of (14).
+    metric : {"cells", "physical"}
+        Coordinates of (14).
+    max_step : float
+        Largest trial step in cells, finite and >= 1.
+    boundary : {"project", "sink"}
+        What a step out of the box does.
+    step_rule : {"centre", "trial"}
+        How the step length is chosen.
+
+    Raises
+    ------
+    ValueError
+        Naming the first option that is wrong and the values it may take.
+    """
+    for name, value, allowed in (("cell_map", cell_map, MAPS),
+                                 ("descent_backend", descent_backend, BACKENDS),
+                                 ("metric", metric, METRICS),
+                                 ("boundary", boundary, BOUNDARIES),
+                                 ("step_rule", step_rule, STEP_RULES)):
+        if not isinstance(value, str) or value not in allowed:
+            raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
+    if isinstance(max_step, bool) or not isinstance(max_step, int | float | np.number):
+        raise ValueError(f"max_step must be a number >= 1 (cells); got {max_step!r}")
+    if not (np.isfinite(max_step) and max_step >= 1):
+        raise ValueError(f"max_step must be a finite number >= 1 (cells); got {max_step!r}")
+
+
+def _check_set(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1)
+    F = np.asarray(F, dtype=float)
+    if F.ndim != 2 or F.shape[0] != cells.size:
+        raise ValueError(f"F must have shape ({cells.size}, k) to match cells; got {F.shape}")
+    if cells.size and (np.any(np.diff(cells) <= 0) or cells[0] < 0
+                       or cells[-1] >= grid.n_cells):
+        raise ValueError("cells must be sorted, unique flat indices of the grid")
+    return cells, np.where(np.isnan(F), np.inf, F)
+
+
+def fd_jacobian(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Finite-difference Jacobian over the cell partition, from centre values only.
+
+    Parameters
+    ----------
+    grid : CellGrid
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+
+    Returns
+    -------
+    J : ndarray, shape (n, k, q)
+        ``J[i, :, j]`` approximates ``dF/dx_j`` at the centre of cell i, in the units of x:
+        the central difference ``(F(c + w_j e_j) - F(c - w_j e_j)) / (2 w_j)`` where both axis
+        neighbours are in ``cells`` with finite values, the one-sided difference where only one
+        is, and zero where neither is (or where the cell's own value is not finite).
+    """
+    cells, F = _check_set(grid, cells, F)
+    n, k = F.shape
+    J = np.zeros((n, k, grid.q))
+    if n == 0:
+        return J
+    finite = np.all(np.isfinite(F), axis=1)
+    pos = positions(cells, grid.axis_neighbours(cells), grid.n_cells)
+    ok = pos >= 0
+    ok[ok] = finite[pos[ok]]
+    ok &= finite[:, None]
+    for j, w in enumerate(grid.widths):
+        lo_ok, hi_ok = ok[:, 2 * j], ok[:, 2 * j + 1]
+        # Where a neighbour is missing use the cell's own value: the difference then becomes
+        # one-sided with the right denominator below.
+        f_lo = np.where(lo_ok[:, None], F[pos[:, 2 * j]], F)
+        f_hi = np.where(hi_ok[:, None], F[pos[:, 2 * j + 1]], F)
+        span = (lo_ok.astype(float) + hi_ok) * w
+        with np.errstate(invalid="ignore", divide="ignore"):
+            J[:, :, j] = np.where((span > 0)[:, None], (f_hi - f_lo) / span[:, None], 0.0)
+    return J
+
+
+def _trial_steps(max_step: float) -> np.ndarray:
+    """Step lengths in cells: max_step, max_step / 2, ... down to the floor of one cell."""
+    steps = [float(max_step)]
+    while steps[-1] / 2 >= 1.0:
+        steps.append(steps[-1] / 2)
+    return np.array(steps)
+
+
+def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
+                backend: str = "fast", metric: str = "cells", max_step: float = 1.0,
+                boundary: str = "project", step_rule: str = "centre",
+                values_outside: ValuesOutside | None = None,
+                evaluate_points: PointValues | None = None) -> np.ndarray:
+    """The descent cell map (12) with the Fliege-Svaiter direction (13)-(14).
+
+    Parameters
+    ----------
+    grid : CellGrid
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+    backend : {"fast", "cvxpy"}
+        Solver of (14), passed to :func:`scmpaper.cellmapping.descent.fliege_svaiter`.
+    metric : {"cells", "physical"}
+        Coordinates in which (14) is solved. ``"cells"`` (default) scales each axis by its
+        cell width, so the direction does not depend on the units of the design variables
+        (``k_p`` in [10, 50] next to ``k_d`` in [1, 2]) and a unit step is one cell;
+        ``"physical"`` solves (14) with the Jacobian in the units of x, as the paper writes it.
+    max_step : float
+        Largest trial step, in cells (>= 1).
+    boundary : {"project", "sink"}
+        ``"project"`` (default): as a projected-gradient method does for box constraints, the
+        components of the direction pointing out of the box are dropped on boundary cells and
+        longer trial points are clipped to the box, so a flow slides along the boundary and
+        Pareto sets on the boundary survive. ``"sink"``: a trial point outside the box maps
+        the cell to the sink (the group's rule).
+    step_rule : {"centre", "trial"}
+        ``"centre"`` (default): the centre-only rule of the Notes, no evaluations beyond cell
+        centres. ``"trial"``: the group's rule, which evaluates the objectives at the trial
+        points through ``evaluate_points`` (those evaluations are extra).
+    values_outside : callable, optional
+        ``"centre"`` rule: gives the centre values of candidate image cells outside ``cells``
+        (after refinement). Without it such a step maps straight to the sink.
+    evaluate_points : callable, optional
+        ``"trial"`` rule: objective values at arbitrary points (m, q); required there.
+
+    Returns
+    -------
+    image : ndarray of int64, shape (n,)
+        Flat index of each cell's image in ``grid``, or :data:`~scmpaper.cellmapping.grid.SINK`.
+
+    Notes
+    -----
+    Step rule. Let ``d = v / max_j |v_j|`` be the direction in cell units (``v`` from (14)),
+    so that ``centre + s d`` moves exactly ``s`` cells along the dominant axis and fewer along
+    the others. The trial steps are ``s = max_step, max_step / 2, ...`` down to one cell; the
+    image is the cell holding the first trial point whose cell's centre value Pareto-dominates
+    the cell's own value. This is the group's rule (start at the largest cell width, halve until
+    the trial point improves) made centre-only: the trial point's value is read from the
+    cached centre of the cell holding it, so no evaluation is needed beyond the centres, and the
+    floor is one cell because a shorter step stays in the cell itself, which cannot dominate
+    itself. With ``max_step = 1`` (default) the candidate is always one of the 3^q - 1
+    neighbours, the one in the rounded direction ``d``. When no trial improves, or ``v = 0``
+    (a Pareto-critical cell), the cell maps to itself.
+
+    An improving image outside ``cells`` (found through ``values_outside``) is the sink: the
+    trajectory leaves the set being refined.
+
+    The ``"trial"`` rule is the one of the group's descent-map code: with ``u = v / |v|_2`` in
+    the units of x, the step ``t`` starts at the largest cell width and is halved until
+    ``F(centre + t u)`` is below ``F(centre)`` in every objective; once ``t`` falls below half
+    the smallest width the step is taken anyway (it then stays in the cell). The image is the
+    cell holding the accepted point, so it need not dominate the cell's centre value, and
+    cycles longer than one can occur; each halving costs one evaluation per cell still
+    searching.
+    """
+    check_map_options("descent", descent_backend=backend, metric=metric, max_step=max_step,
+                      boundary=boundary, step_rule=step_rule)
+    if step_rule == "trial" and evaluate_points is None:
+        raise ValueError("evaluate_points must be given for step_rule='trial'")
+    cells, F = _check_set(grid, cells, F)
+    n = cells.size
+    image = np.full(n, SINK, dtype=np.int64)
+    if n == 0:
+        return image
+    finite = np.all(np.isfinite(F), axis=1)
+    idx = np.flatnonzero(finite)
+    J = fd_jacobian(grid, cells, F)[idx]
+    if metric == "cells":
+        V = fliege_svaiter(J * grid.widths, backend=backend)
+    else:
+        V = fliege_svaiter(J, backend=backend) / grid.widths  # direction in cell units
+    image[idx] = cells[idx]  # default: stay
+    multi = grid.multi_index(cells[idx])
+    if boundary == "project":
+        # Projected direction: on a boundary cell drop the components pointing out of the box.
+        out = ((multi == 0) & (V < 0)) | ((multi == grid.divisions - 1) & (V > 0))
+        V = np.where(out, 0.0, V)
+    if step_rule == "trial":
+        _trial_rule(grid, cells, F, image, idx, V * grid.widths, boundary, evaluate_points)
+        return image
+    norm = np.max(np.abs(V), axis=1) if V.size else np.zeros(idx.size)
+    moving = norm > 0
+    todo = idx[moving]
+    # Snap solver noise: a component of exactly +-1/2 (common on symmetric problems) lies on a
+    # cell face, and 1e-12 of noise would otherwise decide between two neighbours.
+    d = np.round(V[moving] / norm[moving, None], 9)
+    u0 = multi[moving] + 0.5
+    for s in _trial_steps(max_step):
+        if todo.size == 0:
+            break
+        m = np.floor(u0 + s * d).astype(np.int64)
+        inside = np.all((m >= 0) & (m < grid.divisions), axis=1)
+        m = np.clip(m, 0, grid.divisions - 1)
+        cand = grid.ravel(m)
+        pos = positions(cells, cand, grid.n_cells)
+        Fc = np.full((todo.size, F.shape[1]), np.inf)
+        Fc[pos >= 0] = F[pos[pos >= 0]]
+        out_set = pos < 0
+        if values_outside is not None and np.any(out_set):
+            Fc[out_set] = values_outside(cand[out_set])
+        accept = dominates(Fc, F[todo])
+        if values_outside is None:
+            accept |= out_set
+        leaves = out_set
+        if boundary == "sink":
+            leaves = leaves | ~inside
+            accept |= ~inside
+        image[todo[accept]] = np.where(leaves, SINK, cand)[accept]
+        keep = ~accept
+        todo, d, u0 = todo[keep], d[keep], u0[keep]
+    return image
+
+
+def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndarray,
+                idx: np.ndarray, V: np.ndarray, boundary: str,
+                evaluate_points: PointValues) -> None:
+    """The group's step rule with evaluations at trial points; fills ``image[idx]``."""
+    norm = np.linalg.norm(V, axis=1)
+    moving = norm > 0
+    todo = idx[moving]
+    u = V[moving] / norm[moving, None]
+    x0 = grid.centres(cells[todo])
+    t, floor = float(np.max(grid.widths)), float(np.min(grid.widths)) / 2
+    while todo.size:
+        X = x0 + t * u
+        if boundary == "project":
+            X = np.clip(X, grid.lo, grid.hi)
+        last = t < floor  # below the floor the step is taken anyway
+        accept = np.ones(todo.size, dtype=bool)
+        if not last:
+            accept = np.all(evaluate_points(X) < F[todo], axis=1)
+        target = grid.locate(X)  # SINK outside the box
+        pos = positions(cells, target, grid.n_cells)
+        image[todo[accept]] = np.where(pos >= 0, target, SINK)[accept]
+        keep = ~accept
+        todo, u, x0 = todo[keep], u[keep], x0[keep]
+        t /= 2
+
+
+def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Gradient-free cell map: each cell goes to the neighbour that dominates it most.
+
+    Parameters
+    ----------
+    grid : CellGrid
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+
+    Returns
+    -------
+    image : ndarray of int64, shape (n,)
+        Flat index of each cell's image, or :data:`~.grid.SINK` for cells whose
+        value is not finite.
+
+    Notes
+    -----
+    Among the 3^q - 1 neighbours that are in ``cells`` and Pareto-dominate the cell, the image
+    is the one with the largest sum of normalised improvements
+    ``sum_i (F_i(cell) - F_i(neighbour)) / range_i``, with ``range_i`` the spread of objective i
+    over the finite values of the set, so that no objective wins by its units alone. Ties go to
+    the first neighbour in lexicographic offset order. Without a dominating neighbour the cell
+    maps to itself: its fixed points are the cells that are non-dominated in their
+    neighbourhood. Only centre values are used, so it suits objectives that are not smooth.
+    """
+    cells, F = _check_set(grid, cells, F)
+    n = cells.size
+    image = np.full(n, SINK, dtype=np.int64)
+    if n == 0:
+        return image
+    finite = np.all(np.isfinite(F), axis=1)
+    spread = np.ptp(F[finite], axis=0) if finite.any() else np.ones(F.shape[1])
+    scale = np.where(spread > 0, spread, 1.0)
+    image[finite] = cells[finite]
+    best = np.zeros(n)
+    multi = grid.multi_index(cells)
+    for off in grid.neighbourhood_offsets():
+        moved = multi + off
+        ok = np.all((moved >= 0) & (moved < grid.divisions), axis=1)
+        nb = np.where(ok, grid.ravel(moved), SINK)
+        pos = positions(cells, nb, grid.n_cells)
+        has = pos >= 0
+        Fn = np.full_like(F, np.inf)
+        Fn[has] = F[pos[has]]
+        dom = dominates(Fn, F) & finite
+        with np.errstate(invalid="ignore"):
+            score = np.where(dom, np.sum((F - Fn) / scale, axis=1), 0.0)
+        better = dom & (score > best)
+        image[better] = nb[better]
+        best[better] = score[better]
+    return image

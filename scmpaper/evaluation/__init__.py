@@ -1,0 +1,16 @@
+"""Measuring approximations of a Pareto front, and choosing a design from one.
+
+* :mod:`.normalisation` -- objectives scaled by a front's ideal and nadir (one rule);
+* :mod:`.indicators` -- GD, IGD, IGD+, Hausdorff distances and the hypervolume;
+* :mod:`.groundtruth` -- every centre of a grid by brute force: the true Pareto cells;
+* :mod:`.quality` -- a reference front, and HV ratio and IGD+ against it;
+* :mod:`.baseline` -- pymoo's NSGA-II and MOEA/D on the same problems at equal cost;
+* :mod:`.campaign` -- many baseline runs in worker processes, and their quality;
+* :mod:`.testproblems` -- analytic problems with known Pareto sets;
+* :mod:`.decision` -- constraints, the knee point, the design closest to the ideal.
+"""
+
+from .decision import closest_to_ideal, constraint_mask, knee_point
+from .groundtruth import GroundTruth, brute_force
+
+__all__ = ["GroundTruth", "brute_force", "closest_to_ideal", "constraint_mask", "knee_point"]

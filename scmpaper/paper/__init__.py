@@ -1,0 +1,15 @@
+"""The paper: its printed numbers, the reproduction runs, the tables and the analyses.
+
+* :mod:`.printed` -- every number the paper prints (data only; every layer may read it);
+* :mod:`.reproduce` -- the runs of Sects. 4.1 and 4.2 and their checks by brute force;
+* :mod:`.tables` -- plain-text tables: reproduction rows, per-round counts, comparisons;
+* :mod:`.fine_structure` -- where the strands of the Sect. 4.2 front come from.
+
+Import the submodules explicitly (``from scmpaper.paper import reproduce``): this package
+imports only :mod:`.printed` itself, so that the problem builders can read the printed
+numbers without pulling in the reproduction machinery.
+"""
+
+from . import printed
+
+__all__ = ["printed"]

@@ -1,0 +1,23 @@
+"""Design problems: the join between the control half and the cell mapping method.
+
+A problem is a box, a default grid, a vectorised ``evaluate(X (n, q)) -> (n, k)`` and the
+``response(x)`` of one design (:class:`Problem`, :mod:`.base`). Two builders cover the
+paper and other plants:
+
+* :class:`PIDProblem` / :func:`pid_problem` (:mod:`.pid_gains`): the gains of a PID-type
+  controller for any strictly proper SISO plant, optionally delayed; the paper's Sect. 4.2
+  instance is :func:`pid_oscillator`;
+* :class:`LQRDelayProblem` (:mod:`.lqr_weights`): the LQR weights of a plant with an input
+  delay of whole samples under digital control; the paper's Sect. 4.1 instance is
+  :func:`lqr_foptd`.
+
+Both take their objectives by name from :data:`scmpaper.control.objectives.REGISTRY`
+(default ``("t_p", "M_p", "e_IAE")``, MOP (15)).
+"""
+
+from .base import LoopFrequency, Problem, StepResponse
+from .lqr_weights import LQRDelayProblem, lqr_foptd
+from .pid_gains import PIDProblem, pid_oscillator, pid_problem
+
+__all__ = ["LQRDelayProblem", "LoopFrequency", "PIDProblem", "Problem", "StepResponse",
+           "lqr_foptd", "pid_oscillator", "pid_problem"]

@@ -1,0 +1,221 @@
+"""The problem contract: what :func:`scmpaper.cellmapping.scm.solve` and the views need.
+
+A :class:`Problem` is a box of design parameters with a default cell grid, a vectorised
+``evaluate`` (a batch of designs (n, q) to objectives (n, k), like a pymoo problem) and the
+``response`` of one design for the views. Like pymoo's ``Problem``, the public ``evaluate``
+checks shapes and hands the batch to hooks that subclasses implement:
+
+* :meth:`Problem.closed_loop` -- the batch of closed loops of the designs;
+* :meth:`Problem._time_objectives` -- the time-domain objectives of those loops, by name;
+* :meth:`Problem._loop_frequency` -- the loop's frequency response, its stability and its
+  pole frequencies, for the frequency-domain objectives (margins, sensitivity peak);
+* :meth:`Problem.responses` -- step responses of a batch of designs.
+
+The skeleton shared by every control problem -- time-domain parts, frequency-domain parts,
+one row with any infinite objective made infinite in every objective -- lives here, once.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from .._checks import as_bounds, as_designs, whole_number
+from ..cellmapping.grid import as_rounds
+from ..control import objectives as obj
+from ..control.controllers import ClosedLoop
+
+
+class StepResponse(NamedTuple):
+    """Step response of one design (or a batch): time ``t``, output ``y`` and control ``u``."""
+
+    t: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+
+
+class LoopFrequency(NamedTuple):
+    """What the frequency-domain objectives need of a batch of loops.
+
+    Attributes
+    ----------
+    at : callable
+        ``at(rows, omega)``: ``L(j omega)`` of design ``rows[i]`` at ``omega[i]``, shape (p,).
+    grid : callable
+        ``grid(omega)``: ``L`` of every design on the frequencies omega (m,), shape (n, m).
+    stable : ndarray of bool, shape (n,)
+        Closed-loop stability of each design.
+    pole_frequencies : ndarray, shape (n, s)
+        Frequencies of the closed-loop poles (rad/s), candidates for the sensitivity peak.
+    """
+
+    at: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    grid: Callable[[np.ndarray], np.ndarray]
+    stable: np.ndarray
+    pole_frequencies: np.ndarray
+
+
+@dataclass
+class Problem(ABC):
+    """A multi-objective design problem over a box.
+
+    Attributes
+    ----------
+    name : str
+        Short title used in figures.
+    variable_names : tuple of str
+        Names of the q design variables.
+    bounds : ndarray, shape (q, 2)
+        ``[[lo, hi], ...]`` of the design box Q.
+    divisions : tuple of int
+        The default cell grid over the box.
+    refine : tuple of tuple of int
+        The default refinement rounds (subdivisions per cell and axis, per round).
+    objective_names : tuple of str
+        Names of the k objectives, from :data:`scmpaper.control.objectives.REGISTRY`.
+    omega : ndarray
+        Frequency grid (rad/s) of the frequency-domain objectives; set by the subclass.
+    """
+
+    name: str
+    variable_names: tuple[str, ...]
+    bounds: np.ndarray
+    divisions: tuple[int, ...]
+    refine: tuple[tuple[int, ...], ...] = ()
+    objective_names: tuple[str, ...] = obj.DEFAULT
+    omega: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.bounds = as_bounds(self.bounds)
+        q = self.bounds.shape[0]
+        if len(self.variable_names) != q:
+            raise ValueError(f"variable_names must have {q} entries to match bounds; "
+                             f"got {len(self.variable_names)}")
+        if isinstance(self.divisions, str) or len(self.divisions) != q:
+            raise ValueError(f"divisions must have {q} entries to match bounds; "
+                             f"got {self.divisions!r}")
+        self.divisions = tuple(whole_number(d, "divisions") for d in self.divisions)
+        self.refine = as_rounds(self.refine, q)
+        self.objective_names = obj.check_objectives(self.objective_names,
+                                                    name="objective_names")
+
+    @property
+    def n_var(self) -> int:
+        """Number of design variables q."""
+        return self.bounds.shape[0]
+
+    @property
+    def n_obj(self) -> int:
+        """Number of objectives k."""
+        return len(self.objective_names)
+
+    # -- the public face ---------------------------------------------------------------
+    def evaluate(self, X: np.ndarray) -> np.ndarray:
+        """Objectives of a batch of designs; unstable designs get +inf in every objective.
+
+        Parameters
+        ----------
+        X : array_like, shape (n, q)
+            Designs, one per row (a single design (q,) is accepted).
+
+        Returns
+        -------
+        ndarray, shape (n, k)
+            Columns in the order of ``objective_names``; never NaN.
+        """
+        X = as_designs(X, self.n_var)
+        if X.shape[0] == 0:
+            return np.empty((0, self.n_obj))
+        return self._objectives(self.closed_loop(X), X)
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        return self.evaluate(X)
+
+    def poles(self, X: np.ndarray) -> np.ndarray:
+        """Closed-loop poles of a batch of designs, shape (n, s).
+
+        Parameters
+        ----------
+        X : array_like, shape (n, q)
+            Designs.
+
+        Returns
+        -------
+        ndarray of complex, shape (n, s)
+        """
+        return self.closed_loop(as_designs(X, self.n_var)).poles()
+
+    def response(self, x: np.ndarray, *, n_points: int | None = None) -> StepResponse:
+        """Step response of design x: output y and control u on ``[0, t_final]``.
+
+        Parameters
+        ----------
+        x : array_like, shape (q,)
+            One design.
+        n_points : int, optional
+            Points of the time grid (see :meth:`responses`).
+
+        Returns
+        -------
+        StepResponse
+            ``t``, ``y`` and ``u`` of shape (m,).
+        """
+        t, y, u = self.responses(as_designs(x, self.n_var)[:1], n_points=n_points)
+        return StepResponse(t, y[0], u[0])
+
+    # -- the skeleton ----------------------------------------------------------------------
+    def _objectives(self, loops: ClosedLoop, X: np.ndarray) -> np.ndarray:
+        """Time-domain and frequency-domain parts, assembled in the order of the names."""
+        names = self.objective_names
+        parts = self._time_objectives(loops, names)
+        if any(obj.REGISTRY[nm].domain == "frequency" for nm in names):
+            lf = self._loop_frequency(X, loops)
+            parts.update(obj.frequency_objectives(lf.at, lf.grid, names, lf.stable,
+                                                  self.omega, lf.pole_frequencies))
+        return obj.assemble(X.shape[0], names, parts)
+
+    # -- the hooks -------------------------------------------------------------------------
+    @abstractmethod
+    def closed_loop(self, X: np.ndarray) -> ClosedLoop:
+        """The closed loops of a batch of validated designs X (n, q).
+
+        Parameters
+        ----------
+        X : ndarray, shape (n, q)
+            Designs, already checked (finite, one per row).
+
+        Returns
+        -------
+        ClosedLoop
+            A batch of n closed loops.
+        """
+
+    @abstractmethod
+    def _time_objectives(self, loops: ClosedLoop, names: tuple[str, ...]
+                         ) -> dict[str, np.ndarray]:
+        """Time-domain objectives of `loops` among `names`, each of shape (n,)."""
+
+    @abstractmethod
+    def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
+        """Loop frequency response, stability and pole frequencies of the batch."""
+
+    @abstractmethod
+    def responses(self, X: np.ndarray, *, n_points: int | None = None) -> StepResponse:
+        """Step responses of a batch of designs; ``y`` and ``u`` have shape (n, m).
+
+        Parameters
+        ----------
+        X : array_like, shape (n, q)
+            Designs.
+        n_points : int, optional
+            Points m of the time grid on ``[0, t_final]``; None for the subclass's default.
+
+        Returns
+        -------
+        StepResponse
+            ``t`` (m,), ``y`` and ``u`` of shape (n, m).
+        """

@@ -1,0 +1,240 @@
+"""LQR weights of a plant with an input delay under digital control: the Sect. 4.1 problem.
+
+:class:`LQRDelayProblem` takes the weights ``[Q1, Q2, R]`` of the discrete LQR (21) of a
+plant whose input delay is a whole number of samples, so that the shift register of past
+controls (19)-(20) is exact; the objectives come from the sampled step response.
+:func:`lqr_foptd` is the paper's instance, built from the numbers the paper prints
+(:mod:`scmpaper.paper.printed`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import as_designs, positive
+from ..control import digital, lqr
+from ..control import objectives as obj
+from ..control.controllers import ClosedLoop
+from ..control.plants import DelayedPlant, foptd
+from ..paper.printed import SECT41
+from .base import LoopFrequency, Problem, StepResponse
+
+
+@dataclass
+class LQRDelayProblem(Problem):
+    """LQR weights ``[Q1, Q2, R]`` for a plant with input delay, digital control.
+
+    The plant is discretised with a zero-order hold at ``dt``; the delay
+    ``tau = N dt`` becomes a shift register of the N past controls (19)-(20),
+    and the discrete LQR (21) with ``Q = diag(Q1, Q2, 0, ..., 0)`` gives the
+    gain ``K = [k_x, k_1, ..., k_N]``. Objectives are those of the sampled unit
+    step response over ``n_steps = t_final / dt`` samples.
+
+    Attributes
+    ----------
+    name, variable_names, bounds, divisions, refine, objective_names
+        See :class:`Problem`; the design variables are the weights ``[Q_1, ..., Q_s, R]``,
+        one Q weight per plant state and R, so ``bounds`` has s + 1 rows.
+    plant : DelayedPlant
+        The continuous plant with its input delay tau
+        (:class:`scmpaper.control.plants.DelayedPlant`).
+    dt : float
+        Sample time (s); tau must be a whole number of samples.
+    t_final : float
+        Horizon of the sampled step response (s), a whole number of samples.
+    n_delay : int
+        The delay in samples, N = tau / dt.
+    n_steps : int
+        Samples of the step response, ``t_final / dt``.
+    Az, Bz, Ez, Cz : ndarray
+        The discrete plant with its shift register (19)-(20): shapes (S, S), (S, 1),
+        (S, 1) and (S,), with S = s + N.
+    """
+
+    plant: DelayedPlant | None = None
+    dt: float = 0.05
+    t_final: float = 5.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.plant is None:
+            raise ValueError("plant must be given")
+        s = self.plant.A.shape[0]
+        if self.n_var != s + 1:
+            raise ValueError(f"bounds must have {s + 1} rows (one Q weight per plant state "
+                             f"and R); got {self.n_var}")
+        self.dt = positive(self.dt, "dt")
+        self.t_final = positive(self.t_final, "t_final")
+        self.n_delay = digital.delay_samples(self.plant.tau, self.dt)
+        ratio = self.t_final / self.dt
+        if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+            raise ValueError(f"t_final must be a whole number of samples dt; got "
+                             f"t_final={self.t_final!r}, dt={self.dt!r}")
+        self.n_steps = int(round(ratio))
+        Phi, Gam = digital.zoh(self.plant.A, np.hstack([self.plant.B, self.plant.E]), self.dt)
+        self.Az, self.Bz, self.Ez = digital.input_delay_extension(
+            Phi, Gam[:, :1], Gam[:, 1:], self.n_delay)
+        self.Cz = np.zeros(self.Az.shape[0])
+        self.Cz[:s] = self.plant.C[0]
+        # frequencies of the margins: up to just below the Nyquist frequency pi / dt
+        self.omega = obj.log_grid(1e-2 / self.t_final, np.pi / self.dt * (1 - 1e-9), 60)
+
+    def gains(self, X: np.ndarray) -> np.ndarray:
+        """LQR gains ``K = [k_x, k_1, ..., k_N]`` of a batch of weights, shape (n, s + N).
+
+        Parameters
+        ----------
+        X : array_like, shape (n, s + 1)
+            Weights ``[Q_1, ..., Q_s, R]``, with ``Q_i >= 0`` and ``R > 0``.
+
+        Returns
+        -------
+        ndarray, shape (n, s + N)
+            The gains of ``u(k) = -K z(k)`` from :func:`scmpaper.control.lqr.dlqr`.
+
+        Raises
+        ------
+        ValueError
+            For a negative Q weight or an R that is not > 0.
+        """
+        X = as_designs(X, self.n_var)
+        if np.any(X[:, -1] <= 0) or np.any(X[:, :-1] < 0):
+            raise ValueError("X must hold weights Q_i >= 0 and R > 0")
+        nz, s = self.Az.shape[0], self.plant.A.shape[0]
+        Q = np.zeros((X.shape[0], nz, nz))
+        Q[:, np.arange(s), np.arange(s)] = X[:, :s]
+        R = X[:, s:][:, :, None]
+        return lqr.dlqr(self.Az, self.Bz, Q, R)[:, 0, :]
+
+    def closed_loop(self, X: np.ndarray) -> ClosedLoop:
+        """Discrete closed loops ``z(k+1) = (Az - Bz K) z(k) + Ez r`` (poles in the z-plane).
+
+        Parameters
+        ----------
+        X : array_like, shape (n, s + 1)
+            Weights ``[Q_1, ..., Q_s, R]``.
+
+        Returns
+        -------
+        ClosedLoop
+            Discrete-time with ``dt`` set; ``u = -K z``.
+        """
+        K = self.gains(X)
+        n = K.shape[0]
+        A = self.Az[None] - self.Bz[None, :, :1] * K[:, None, :]
+        B = np.broadcast_to(self.Ez[:, 0], (n, self.Ez.shape[0])).copy()
+        C = np.broadcast_to(self.Cz, (n, self.Cz.size)).copy()
+        return ClosedLoop(A=A, B=B, C=C, D=np.zeros(n), Cu=-K, Du=np.zeros(n), dt=self.dt)
+
+    def _time_objectives(self, loops: ClosedLoop, names: tuple[str, ...]
+                         ) -> dict[str, np.ndarray]:
+        return obj.discrete_time_objectives(loops, names, dt=self.dt, n_steps=self.n_steps)
+
+    def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
+        K = -loops.Cu
+        lam = np.linalg.eigvals(loops.A)
+        return LoopFrequency(
+            at=lambda rows, w: np.einsum("ps,ps->p", K[rows], self._loop_basis(w)),
+            grid=lambda w: K @ self._loop_basis(w).T,
+            stable=digital.stable_poles(lam),
+            pole_frequencies=np.abs(np.angle(lam)) / self.dt)
+
+    def _loop_basis(self, omega: np.ndarray) -> np.ndarray:
+        """``(z I - Az)^{-1} Bz`` at ``z = exp(j omega dt)``, shape (m, S).
+
+        The loop broken at the plant input is ``L(z) = K (z I - Az)^{-1} Bz``: the delay
+        is the exact shift register (19)-(20), so the margins include it exactly.
+        """
+        z = np.exp(1j * np.asarray(omega, dtype=float) * self.dt)
+        S = self.Az.shape[0]
+        M = z[:, None, None] * np.eye(S) - self.Az
+        rhs = np.broadcast_to(self.Bz[:, 0].astype(complex), (z.size, S))[:, :, None]
+        return np.linalg.solve(M, rhs)[:, :, 0]
+
+    def loop_response(self, X: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Loop transfer ``L(e^{j omega dt})`` of a batch of weights, shape (n, m).
+
+        Parameters
+        ----------
+        X : array_like, shape (n, s + 1)
+            Weights ``[Q_1, ..., Q_s, R]``.
+        omega : array_like, shape (m,)
+            Frequencies (rad/s), below the Nyquist frequency ``pi / dt``.
+
+        Returns
+        -------
+        ndarray of complex, shape (n, m)
+            ``K (z I - Az)^{-1} Bz`` at ``z = exp(j omega dt)``, the loop broken at the
+            plant input.
+        """
+        return self.gains(X) @ self._loop_basis(omega).T
+
+    def responses(self, X: np.ndarray, *, n_points: int | None = None) -> StepResponse:
+        """Sampled step responses of a batch of designs: ``t = k dt``, k = 0..n_steps.
+
+        Parameters
+        ----------
+        X : array_like, shape (n, 3)
+            Weights ``[Q1, Q2, R]``.
+        n_points : int, optional
+            A digital loop's response exists at its samples only: None (or
+            ``n_steps + 1``) gives every sample; anything else is an error.
+
+        Returns
+        -------
+        StepResponse
+            ``t`` (n_steps + 1,), ``y`` and ``u`` of shape (n, n_steps + 1).
+        """
+        if n_points is not None and n_points != self.n_steps + 1:
+            raise ValueError(f"n_points must be None or {self.n_steps + 1} (the samples of "
+                             f"the digital loop); got {n_points!r}")
+        loops = self.closed_loop(as_designs(X, self.n_var))
+        y = digital.step_response(loops.A, loops.B, loops.C, self.n_steps)
+        u = digital.step_response(loops.A, loops.B, loops.Cu, self.n_steps)
+        return StepResponse(self.dt * np.arange(self.n_steps + 1), y, u)
+
+
+def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT41["tau"],
+              dt: float = SECT41["dt"], t_final: float = 5.0, *,
+              objectives: tuple[str, ...] = obj.DEFAULT) -> LQRDelayProblem:
+    """The LQR-weight MOP of Sect. 4.1: FOPTD plant (17)-(18), box (22), grid 20 x 30 x 10.
+
+    Parameters
+    ----------
+    K, T, tau : float
+        Gain, time constant (s) and input delay (s) of the plant (17); the paper's
+        1, 1 and 0.5 by default.
+    dt : float
+        Sample time (s); the paper's 0.05 by default, so the delay is N = 10 samples.
+    t_final : float
+        Horizon of the sampled step response (s). The paper gives none; its responses
+        settle within about 2 s, and 5 s is used here.
+    objectives : tuple of str
+        Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
+
+    Returns
+    -------
+    LQRDelayProblem
+        Box and grid as printed in the paper (:data:`scmpaper.paper.printed.SECT41`).
+
+    Examples
+    --------
+    >>> p = lqr_foptd()
+    >>> p.gains([3.10, 495.0, 0.012])[0, :2].round(2)  # the Fig. 4 gains k_x
+    array([ 53.62, 110.93])
+    """
+    return LQRDelayProblem(
+        name="LQR weights, first order plant with delay (Sect. 4.1)",
+        variable_names=("Q_1", "Q_2", "R"),
+        bounds=np.array(SECT41["bounds"]),
+        divisions=SECT41["divisions"],
+        objective_names=tuple(objectives),
+        plant=foptd(K, T, tau),
+        dt=dt,
+        t_final=t_final,
+    )
+
+
+__all__ = ["LQRDelayProblem", "lqr_foptd"]

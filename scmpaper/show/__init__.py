@@ -1,0 +1,16 @@
+"""What a reader sees: matplotlib figures named after the paper's, and linked plotly views.
+
+* :mod:`.figures` -- the paper's Figs. 1-8 and the Sect. 4.2 analyses;
+* :mod:`.delay_figures` -- Sect. 2.1: delay models against exact references;
+* :mod:`.comparison_figures` -- quality against evaluations, fronts side by side;
+* :mod:`.views` -- the linked view: click a Pareto point, see its step response (live in
+  a kernel, and in rendered HTML through ``static/linked_view.js``);
+* :mod:`.viewdata` -- the compact response store of a rendered view;
+* :mod:`.parallel_coordinates` -- a front in parallel coordinates.
+
+Nothing below this layer imports a plotting library.
+"""
+
+from .views import linked_view
+
+__all__ = ["linked_view"]
