@@ -39,8 +39,14 @@ def as_bounds(bounds: Sequence[Sequence[float]] | np.ndarray, name: str = "bound
     if bad.size:
         i = int(bad[0])
         raise ValueError(
-            f"{name}[{i}] must satisfy lo < hi; got lo={arr[i, 0]!r}, hi={arr[i, 1]!r}"
+            f"{name}[{i}] must satisfy lo < hi; got lo={_show(arr[i, 0])}, hi={_show(arr[i, 1])}"
         )
+    with np.errstate(over="ignore"):
+        wide = np.flatnonzero(~np.isfinite(arr[:, 1] - arr[:, 0]))
+    if wide.size:
+        i = int(wide[0])
+        raise ValueError(f"{name}[{i}] is too wide: hi - lo overflows to inf for "
+                         f"lo={_show(arr[i, 0])}, hi={_show(arr[i, 1])}")
     return arr
 
 
@@ -97,12 +103,28 @@ def positive(value: float, name: str, *, allow_zero: bool = False) -> float:
     ValueError
         If `value` is not finite or not > 0 (>= 0 with `allow_zero`).
     """
-    v = float(value)
+    v = _real(value, name)
     ok = np.isfinite(v) and (v >= 0 if allow_zero else v > 0)
     if not ok:
         rel = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be finite and {rel}; got {value!r}")
+        raise ValueError(f"{name} must be finite and {rel}; got {_show(value)}")
     return v
+
+
+#: Largest whole number accepted: counts beyond it would overflow int64 arithmetic.
+MAX_COUNT = 2**62
+
+
+def _show(value: object) -> str:
+    """`value` for an error message: numpy scalars as plain Python numbers."""
+    return repr(value.item() if isinstance(value, np.generic) else value)
+
+
+def _real(value: object, name: str) -> float:
+    """`value` as a float if it is a real number (not a bool, not a string)."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.number):
+        raise ValueError(f"{name} must be a number; got {_show(value)}")
+    return float(value)
 
 
 def whole_number(value: float, name: str, *, minimum: int = 1) -> int:
@@ -124,11 +146,13 @@ def whole_number(value: float, name: str, *, minimum: int = 1) -> int:
     Raises
     ------
     ValueError
-        If `value` is not finite, not whole, or smaller than `minimum`.
+        If `value` is not a number (a bool or a string is not), not finite, not whole,
+        smaller than `minimum` or larger than 2^62.
     """
-    v = float(value)
-    if not np.isfinite(v) or v != round(v) or v < minimum:
-        raise ValueError(f"{name} must be a whole number >= {minimum}; got {value!r}")
+    v = _real(value, name)
+    if not np.isfinite(v) or v != round(v) or v < minimum or v > MAX_COUNT:
+        raise ValueError(f"{name} must be a whole number in [{minimum}, 2^62]; "
+                         f"got {_show(value)}")
     return int(round(v))
 
 
@@ -186,4 +210,44 @@ def as_front(F: np.ndarray | Sequence, name: str = "front") -> np.ndarray:
         raise ValueError(f"{name} must have shape (m, k); got shape {F.shape}")
     if not np.all(np.isfinite(F)):
         raise ValueError(f"{name} must be finite (drop infeasible designs first)")
+    return F
+
+
+def as_objective_values(F: object, n: int, k: int | None = None,
+                        name: str = "fun") -> np.ndarray:
+    """Check what an objective function returned for n designs: shape (n, k), never -inf.
+
+    Parameters
+    ----------
+    F : array_like
+        The returned values.
+    n : int
+        Designs asked for.
+    k : int, optional
+        Objectives expected (from an earlier call); any k >= 1 on the first call.
+    name : str
+        Name of the function in the error message.
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+        As floats; +inf (an infeasible design) and NaN (a failed evaluation) pass through.
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, or for -inf: objectives must be bounded below, and a design
+        that is infinitely good would make every other one dominated.
+    """
+    F = np.asarray(F, dtype=float)
+    kk = k if k is not None else (F.shape[1] if F.ndim == 2 else -1)
+    if F.ndim != 2 or F.shape[0] != n or F.shape[1] != kk or kk < 1:
+        want = f"({n}, {k})" if k is not None else f"({n}, k)"
+        raise ValueError(f"{name} must return an array of shape {want} for {n} designs; "
+                         f"got shape {F.shape}")
+    neg = np.flatnonzero(np.any(F == -np.inf, axis=1))
+    if neg.size:
+        raise ValueError(f"{name} returned -inf for {neg.size} design(s) (rows "
+                         f"{neg[:5].tolist()} of a batch of {n}): objectives must be bounded "
+                         f"below; return +inf for an infeasible design, NaN for a failed one")
     return F

@@ -21,6 +21,7 @@ add a command by adding a subparser there.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -50,16 +51,18 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     names = args.examples or list(FILES)
     unknown = sorted(set(names) - set(FILES))
     if unknown:
-        print(f"scmpaper reproduce: unknown example(s) {unknown}; choose from "
-              f"{list(FILES)}", file=sys.stderr)
-        return 2
+        return _fail("reproduce", f"unknown example(s) {unknown}; choose from {list(FILES)}")
+    try:
+        targets = {name: _output_file(Path(args.data), FILES[name]) for name in names}
+    except ValueError as exc:
+        return _fail("reproduce", str(exc).replace("--out", "--data"))
     for name in names:
         print(f"{name}: solving ...", flush=True)
         run = reproduce.sect41(progress=True) if name == "sect41" else \
             reproduce.sect42(progress=True)
-        path = save_run(run, Path(args.data) / FILES[name])
+        path = save_run(run, targets[name]).resolve()
         print(f"{name}: {run.result.pareto_set.shape[0]} Pareto cells, "
-              f"{run.result.n_evaluations} evaluations, {run.seconds:.1f} s -> {path}")
+              f"{run.result.n_evaluations} evaluations, {run.seconds:.1f} s; wrote {path}")
     return 0
 
 
@@ -73,39 +76,111 @@ def _cmd_references(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_solve(args: argparse.Namespace) -> int:
-    import numpy as np
+def _gibibytes(text: str) -> float:
+    """An argparse type: a positive number of GiB."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of GiB; got {text!r}") from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a number of GiB > 0; got {text!r}")
+    return value
 
+
+def _fail(command: str, message: object) -> int:
+    """A user's mistake: one line on stderr, exit code 2 (no traceback)."""
+    print(f"scmpaper {command}: {message}", file=sys.stderr)
+    return 2
+
+
+def _output_file(folder: Path, name: str) -> Path:
+    """The file `name` in `folder`, checked writable before any work is done.
+
+    The folder need not exist yet (it is made when the result is written): then its
+    nearest existing parent must be a folder that accepts a new file.
+    """
+    import tempfile
+
+    target = folder / name
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--out: {folder} is a file, not a folder")
+    if target.is_dir():
+        raise ValueError(f"--out: {target} is a folder; the result cannot be written there")
+    probe = folder
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ValueError(f"--out: {probe} is a file, so {folder} cannot be made")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".scmpaper-write-test-")
+    except OSError as exc:
+        raise ValueError(f"--out: cannot write into {probe} ({exc.strerror})") from None
+    os.close(fd)
+    os.unlink(tmp)
+    return target
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
     from ..cellmapping import scm
-    from ..evaluation import decision
+    from ..cellmapping.memory import MemoryBudgetError
     from .problem_files import load_spec
-    from .results import save_table
 
     try:
         spec = load_spec(args.problem)
+        target = _output_file(Path(args.out), "pareto.csv")
+        p = spec.problem
+        budget = None if args.max_memory is None else args.max_memory * 2**30
+        scm.check_memory_plan(p.divisions, p.refine, p.n_obj, budget)
+    except MemoryBudgetError as exc:
+        return _fail("solve", f"{args.problem}: design: {exc}")
     except ValueError as exc:
-        print(f"scmpaper solve: {exc}", file=sys.stderr)
-        return 2
-    p = spec.problem
+        return _fail("solve", exc)
     t0 = time.perf_counter()
-    res = scm.solve(p, cell_map=spec.cell_map, progress=args.progress)
-    seconds = time.perf_counter() - t0
-    X, F = res.pareto_set, res.pareto_front
-    finite = np.all(np.isfinite(F), axis=1)
-    X, F = X[finite], F[finite]
+    try:
+        res = scm.solve(p, cell_map=spec.cell_map, progress=args.progress, max_memory=budget)
+    except MemoryBudgetError as exc:  # a refinement round, once the kept cells are known
+        return _fail("solve", f"{args.problem}: design.refine: {exc}")
+    except KeyboardInterrupt:
+        print("scmpaper solve: interrupted; nothing was written", file=sys.stderr)
+        return 130
+    path = _write_pareto(target, spec, res, args.problem)  # the result first, then the rest
+    return _summary(spec, res, path, time.perf_counter() - t0)
+
+
+def _write_pareto(target: Path, spec, res, source: str) -> Path:
+    import numpy as np
+
+    from .results import save_table
+
+    p = spec.problem
+    finite = np.all(np.isfinite(res.pareto_front), axis=1)
     names = list(p.variable_names) + list(p.objective_names)
-    meta = {"problem": p.name, "source": str(args.problem), "controller": p.controller,
+    meta = {"problem": p.name, "source": str(source), "controller": p.controller,
             "bounds": p.bounds.tolist(), "divisions": list(p.divisions),
             "refine": [list(r) for r in p.refine], "cell_map": spec.cell_map,
             "objectives": list(p.objective_names), "t_final": p.t_final,
-            "n_pareto": int(X.shape[0]), "n_evaluations": int(res.n_evaluations),
-            "regenerate": f"scmpaper solve {args.problem}"}
-    path = save_table(Path(args.out) / "pareto.csv", names, np.hstack([X, F]), meta)
+            "n_pareto": int(finite.sum()), "n_evaluations": int(res.n_evaluations),
+            "n_nan": int(res.n_nan), "regenerate": f"scmpaper solve {source}"}
+    values = np.hstack([res.pareto_set[finite], res.pareto_front[finite]])
+    return save_table(target, names, values, meta)
+
+
+def _summary(spec, res, path: Path, seconds: float) -> int:
+    import numpy as np
+
+    from ..evaluation import decision
+
+    p = spec.problem
+    finite = np.all(np.isfinite(res.pareto_front), axis=1)
+    X, F = res.pareto_set[finite], res.pareto_front[finite]
     print(f"{p.name}: {X.shape[0]} Pareto cells from {res.n_evaluations} evaluations "
           f"in {seconds:.1f} s -> {path}")
+    if res.n_nan:
+        print(f"  {res.n_nan} evaluation(s) failed (NaN), e.g. at {res.nan_designs[0].tolist()}")
     if X.shape[0] == 0:
-        print("no stable design in the Pareto set")
-        return 1
+        return _fail("solve", f"{spec.source}: design.bounds: no design of the box is stable "
+                              f"and settled by t_final (every evaluation was infinite or "
+                              f"failed); widen the box or lengthen objectives.t_final")
     for j, name in enumerate(p.objective_names):
         print(f"  {name:>12s}: {F[:, j].min():.4g} .. {F[:, j].max():.4g}")
     mask = np.ones(X.shape[0], dtype=bool)
@@ -116,10 +191,13 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if mask.any():
         idx = np.flatnonzero(mask)
         k = idx[decision.knee_point(F[idx])]
-        fmt = lambda ns, vs: ", ".join(f"{n}={v:.4g}" for n, v in zip(ns, vs, strict=True))  # noqa: E731
-        print(f"  knee point: {fmt(p.variable_names, X[k])}\n"
-              f"              {fmt(p.objective_names, F[k])}")
+        print(f"  knee point: {_assignments(p.variable_names, X[k])}\n"
+              f"              {_assignments(p.objective_names, F[k])}")
     return 0
+
+
+def _assignments(names, values) -> str:
+    return ", ".join(f"{n}={v:.4g}" for n, v in zip(names, values, strict=True))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -141,7 +219,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "paper's grids and write data/sect4*_pareto.csv.")
     p.add_argument("examples", nargs="*", metavar="EXAMPLE",
                    help="sect41 and/or sect42 (default: both)")
-    p.add_argument("--data", default=str(_data_dir()), help="output folder (default: data/)")
+    p.add_argument("--data", default="data",
+                   help="output folder (default: data/ of the current folder)")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("references", help="re-execute notebooks and refresh nbval references",
@@ -158,14 +237,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("problem", help="problem file (TOML), e.g. examples/dc_motor.toml")
     p.add_argument("--out", default=".", metavar="DIR", help="output folder (default: .)")
     p.add_argument("--progress", action="store_true", help="show progress bars")
+    p.add_argument("--max-memory", type=_gibibytes, metavar="GIB",
+                   help="memory budget of a round in GiB (default: 60%% of this machine's)")
     p.set_defaults(func=_cmd_solve)
     return parser
-
-
-def _data_dir() -> Path:
-    from .results import DATA
-
-    return DATA
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -181,7 +256,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     -------
     int
         The exit status of the command: 0 on success, 1 when the command ran but found a
-        failure (a notebook that failed, no stable design), 2 for bad input.
+        failure (a notebook that failed), 2 for bad input (including a design box without
+        a stable design), 130 when interrupted.
     """
     args = build_parser().parse_args(argv)
     return args.func(args)

@@ -29,13 +29,18 @@ Example (``examples/dc_motor.toml``)::
     [decision]              # optional: constraints as upper bounds on objectives
     constraints = ["M_p <= 0.05"]
 
-Every error names the field it is about (``plant.den: ...``).
+Every error names the file and the field it is about (``dc.toml: plant.den: ...``).
+Fields are strict: a boolean is not a number, a count is an integer, values are checked
+against their ranges, and an option that the chosen problem would ignore (``filter_N``
+without ``structure = "pidf"``, ``cta_order`` without a delay, ``n_samples`` without a
+sampled objective) is an error, not silently dropped.
 """
 
 from __future__ import annotations
 
+import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -43,10 +48,16 @@ from typing import Any
 import control
 import numpy as np
 
+from .._checks import MAX_COUNT
+from ..cellmapping.cellmap import MAPS
 from ..control.controllers import STRUCTURES
-from ..control.objectives import check_objectives
+from ..control.delay import SCHEMES
+from ..control.objectives import SAMPLED, check_objectives
 from ..evaluation import decision
 from ..problems import PIDProblem, pid_problem
+from ..problems.pid_gains import MAX_SAMPLES
+
+_MISSING = object()
 
 __all__ = ["ProblemSpec", "load_spec", "spec_from_dict"]
 
@@ -81,16 +92,57 @@ class ProblemSpec:
     source: str = "<dict>"
 
 
-def _get(d: Mapping[str, Any], section: str, key: str, *, required: bool = True,
-         default: Any = None) -> Any:
-    sec = d.get(section, {})
-    if not isinstance(sec, Mapping):
-        raise ValueError(f"{section}: must be a table ([{section}])")
-    if key not in sec:
-        if required:
-            raise ValueError(f"{section}.{key}: missing field")
-        return default
-    return sec[key]
+class _Fields:
+    """Typed reads of the fields of a parsed problem file; every error names its field."""
+
+    def __init__(self, d: Mapping[str, Any]) -> None:
+        self.d = d
+
+    def table(self, section: str) -> Mapping[str, Any]:
+        sec = self.d.get(section, {})
+        if not isinstance(sec, Mapping):
+            raise ValueError(f"{section}: must be a table ([{section}])")
+        return sec
+
+    def has(self, section: str, key: str) -> bool:
+        return key in self.table(section)
+
+    def raw(self, section: str, key: str, default: Any = _MISSING) -> Any:
+        sec = self.table(section)
+        if key not in sec:
+            if default is _MISSING:
+                raise ValueError(f"{section}.{key}: missing field")
+            return default
+        return sec[key]
+
+    def number(self, section: str, key: str, *, default: Any = _MISSING,
+               minimum: float | None = None, above: float | None = None) -> float:
+        v = self.raw(section, key, default)
+        where = f"{section}.{key}"
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ValueError(f"{where}: must be a number; got {v!r}")
+        if not np.isfinite(v):
+            raise ValueError(f"{where}: must be finite; got {v!r}")
+        if minimum is not None and v < minimum:
+            raise ValueError(f"{where}: must be >= {minimum:g}; got {v!r}")
+        if above is not None and not v > above:
+            raise ValueError(f"{where}: must be > {above:g}; got {v!r}")
+        return float(v)
+
+    def count(self, section: str, key: str, *, minimum: int, maximum: int) -> int:
+        v = self.raw(section, key)
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise ValueError(f"{section}.{key}: must be a whole number (an integer, not "
+                             f"{type(v).__name__}); got {v!r}")
+        if not minimum <= v <= maximum:
+            raise ValueError(f"{section}.{key}: must be in [{minimum}, {maximum:,}]; got {v!r}")
+        return v
+
+    def choice(self, section: str, key: str, choices: Sequence[str], default: Any) -> str:
+        v = self.raw(section, key, default)
+        if not isinstance(v, str) or v not in choices:
+            raise ValueError(f"{section}.{key}: must be one of {list(choices)}; got {v!r}")
+        return v
 
 
 def _numbers(value: Any, where: str, *, min_len: int = 1) -> list[float]:
@@ -105,16 +157,36 @@ def _numbers(value: Any, where: str, *, min_len: int = 1) -> list[float]:
     return out
 
 
-def _integers(value: Any, where: str) -> list[int]:
+def _integers(value: Any, where: str, length: int) -> list[int]:
     if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool)
-                                              and v >= 1 for v in value):
+                                              and 1 <= v <= MAX_COUNT for v in value):
         raise ValueError(f"{where}: must be a list of whole numbers >= 1; got {value!r}")
+    if len(value) != length:
+        raise ValueError(f"{where}: needs {length} entries (one per variable); got {value!r}")
     return list(value)
 
 
-def _plant(d: Mapping[str, Any]) -> tuple[control.TransferFunction, float]:
-    num = _numbers(_get(d, "plant", "num"), "plant.num")
-    den = _numbers(_get(d, "plant", "den"), "plant.den", min_len=2)
+def _check_sections(d: Mapping[str, Any]) -> None:
+    for key in d:
+        if key not in _SECTIONS:
+            raise ValueError(f"{key}: unknown section; expected one of {list(_SECTIONS)}")
+        allowed = _SECTIONS[key]
+        if allowed is None:
+            continue
+        if not isinstance(d[key], Mapping):
+            raise ValueError(f"{key}: must be a table ([{key}])")
+        extra = sorted(set(d[key]) - set(allowed))
+        if extra:
+            raise ValueError(f"{key}.{extra[0]}: unknown field; expected one of "
+                             f"{list(allowed)}")
+    name = d.get("name", "")
+    if not isinstance(name, str):
+        raise ValueError(f"name: must be a string; got {name!r}")
+
+
+def _plant(f: _Fields) -> tuple[control.TransferFunction, float]:
+    num = _numbers(f.raw("plant", "num"), "plant.num")
+    den = _numbers(f.raw("plant", "den"), "plant.den", min_len=2)
     num = list(np.trim_zeros(np.asarray(num), "f")) or [0.0]
     if den[0] == 0:
         raise ValueError(f"plant.den: the leading coefficient must be non-zero; got {den}")
@@ -124,10 +196,86 @@ def _plant(d: Mapping[str, Any]) -> tuple[control.TransferFunction, float]:
         raise ValueError(f"plant.den: the plant must be strictly proper (degree of den > "
                          f"degree of num); got num of degree {len(num) - 1} and den of "
                          f"degree {len(den) - 1}")
-    delay = _get(d, "plant", "delay", required=False, default=0.0)
-    if not isinstance(delay, int | float) or isinstance(delay, bool) or not delay >= 0:
-        raise ValueError(f"plant.delay: must be a number >= 0; got {delay!r}")
-    return control.tf(num, den), float(delay)
+    delay = f.number("plant", "delay", default=0.0, minimum=0.0)
+    return control.tf(num, den), delay
+
+
+def _design(f: _Fields, q: int, structure: str) -> tuple[np.ndarray, list[int], list]:
+    bounds = f.raw("design", "bounds")
+    variables = STRUCTURES[structure][0]
+    if not isinstance(bounds, list) or len(bounds) != q:
+        raise ValueError(f"design.bounds: controller {structure!r} has {q} variables "
+                         f"{list(variables)}, so bounds needs {q} rows [lo, hi]; got {bounds!r}")
+    rows = [_numbers(b, f"design.bounds[{i}]", min_len=2) for i, b in enumerate(bounds)]
+    for i, r in enumerate(rows):
+        if len(r) != 2 or not r[0] < r[1]:
+            raise ValueError(f"design.bounds[{i}]: must be [lo, hi] with lo < hi; got {r}")
+    divisions = _integers(f.raw("design", "divisions"), "design.divisions", q)
+    refine = f.raw("design", "refine", [])
+    if not isinstance(refine, list):
+        raise ValueError(f"design.refine: must be a list of rounds such as [[2, 2, 2]]; got "
+                         f"{refine!r}")
+    refine = [_integers(r, f"design.refine[{i}]", q) for i, r in enumerate(refine)]
+    return np.array(rows), divisions, refine
+
+
+def _options(f: _Fields, structure: str, delay: float, names: tuple[str, ...]) -> dict:
+    """The optional fields, each refused where the chosen problem would ignore it."""
+    options: dict[str, Any] = {}
+    if f.has("controller", "filter_N"):
+        if structure != "pidf":
+            raise ValueError(f"controller.filter_N: only structure 'pidf' has a derivative "
+                             f"filter; this file's structure is {structure!r}")
+        options["filter_N"] = f.number("controller", "filter_N", above=0.0)
+    for key in ("cta_order", "cta_scheme"):
+        if f.has("controller", key) and delay == 0:
+            raise ValueError(f"controller.{key}: the CTA models an input delay, and "
+                             f"plant.delay is 0")
+    if f.has("controller", "cta_order"):
+        options["cta_order"] = f.count("controller", "cta_order", minimum=1, maximum=200)
+    if f.has("controller", "cta_scheme"):
+        options["cta_scheme"] = f.choice("controller", "cta_scheme", SCHEMES, "chebyshev")
+    if f.has("objectives", "n_samples"):
+        sampled = [nm for nm in names if nm in SAMPLED]
+        if not sampled:
+            raise ValueError(f"objectives.n_samples: only the sampled objectives "
+                             f"{list(SAMPLED)} use it, and none is chosen")
+        options["n_samples"] = f.count("objectives", "n_samples", minimum=3,
+                                       maximum=MAX_SAMPLES)
+    return options
+
+
+def _constraints(f: _Fields, names: tuple[str, ...]) -> list[tuple[str, str, float]]:
+    constraints = f.raw("decision", "constraints", [])
+    if not isinstance(constraints, list):
+        raise ValueError(f"decision.constraints: must be a list of strings; got {constraints!r}")
+    try:
+        parsed = [decision.parse_constraint(c) for c in constraints]
+    except ValueError as exc:
+        raise ValueError(f"decision.constraints: {exc}") from None
+    for c in parsed:
+        if c[0] not in names:
+            raise ValueError(f"decision.constraints: {c[0]!r} is not one of the objectives "
+                             f"{list(names)}")
+    return parsed
+
+
+#: The field of a problem file that each argument of the problem builder comes from.
+_FIELD_OF = {"bounds": "design.bounds", "divisions": "design.divisions",
+             "refine": "design.refine", "objective_names": "objectives.names",
+             "t_final": "objectives.t_final", "n_samples": "objectives.n_samples",
+             "filter_N": "controller.filter_N", "cta_order": "controller.cta_order",
+             "cta_scheme": "controller.cta_scheme", "delay": "plant.delay",
+             "plant": "plant", "controller": "controller.structure",
+             "scheme": "controller.cta_scheme"}
+
+
+def _in_file_terms(message: str) -> str:
+    """A problem builder's error with its leading argument name replaced by the field's."""
+    m = re.match(r"([A-Za-z_]+)(\[\d+\])?:? ", message)
+    if m is None or m.group(1) not in _FIELD_OF:
+        return message
+    return f"{_FIELD_OF[m.group(1)]}{m.group(2) or ''}: {message[m.end():]}"
 
 
 def spec_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> ProblemSpec:
@@ -139,8 +287,7 @@ def spec_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> ProblemSpec:
         The parsed file: sections ``name``, ``plant``, ``controller``, ``design``,
         ``objectives``, ``decision`` and ``solver`` as in the module docstring.
     source : str
-        Where `d` came from, used as prefix of the errors raised by the problem builder
-        and stored in :attr:`ProblemSpec.source`.
+        Where `d` came from, the prefix of every error and :attr:`ProblemSpec.source`.
 
     Returns
     -------
@@ -149,79 +296,41 @@ def spec_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> ProblemSpec:
     Raises
     ------
     ValueError
-        Naming the field (``section.key: ...``) for a missing or bad field, an unknown
-        section or key, an unknown objective or controller, a non-proper plant, or
-        bounds of the wrong length.
+        ``"<source>: section.key: what was wrong"`` for a missing or bad field, an unknown
+        section or key, a value of the wrong type (a boolean is not a number, a count is an
+        integer), a value out of range, an option that the chosen problem would ignore,
+        an unknown objective or controller, a non-proper plant, or bounds of the wrong
+        length.
     """
-    for key in d:
-        if key not in _SECTIONS:
-            raise ValueError(f"{key}: unknown section; expected one of {list(_SECTIONS)}")
-        allowed = _SECTIONS[key]
-        if allowed is not None:
-            if not isinstance(d[key], Mapping):
-                raise ValueError(f"{key}: must be a table ([{key}])")
-            extra = sorted(set(d[key]) - set(allowed))
-            if extra:
-                raise ValueError(f"{key}.{extra[0]}: unknown field; expected one of "
-                                 f"{list(allowed)}")
-    plant, delay = _plant(d)
-    structure = _get(d, "controller", "structure", required=False, default="pid")
-    if structure not in STRUCTURES:
-        raise ValueError(f"controller.structure: must be one of {list(STRUCTURES)}; got "
-                         f"{structure!r}")
-    variables = STRUCTURES[structure][0]
-    bounds = _get(d, "design", "bounds")
-    if not isinstance(bounds, list) or len(bounds) != len(variables):
-        raise ValueError(f"design.bounds: controller {structure!r} has {len(variables)} "
-                         f"variables {list(variables)}, so bounds needs {len(variables)} rows "
-                         f"[lo, hi]; got {bounds!r}")
-    rows = [_numbers(b, f"design.bounds[{i}]", min_len=2) for i, b in enumerate(bounds)]
-    for i, r in enumerate(rows):
-        if len(r) != 2 or not r[0] < r[1]:
-            raise ValueError(f"design.bounds[{i}]: must be [lo, hi] with lo < hi; got {r}")
-    divisions = _integers(_get(d, "design", "divisions"), "design.divisions")
-    if len(divisions) != len(variables):
-        raise ValueError(f"design.divisions: needs {len(variables)} entries; got {divisions}")
-    refine = _get(d, "design", "refine", required=False, default=[])
-    if not isinstance(refine, list):
-        raise ValueError(f"design.refine: must be a list of lists; got {refine!r}")
-    refine = [_integers(r, f"design.refine[{i}]") for i, r in enumerate(refine)]
-    for i, r in enumerate(refine):
-        if len(r) != len(variables):
-            raise ValueError(f"design.refine[{i}]: needs {len(variables)} entries; got {r}")
-    names = _get(d, "objectives", "names")
+    try:
+        return _spec(d, source)
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def _spec(d: Mapping[str, Any], source: str) -> ProblemSpec:
+    _check_sections(d)
+    f = _Fields(d)
+    plant, delay = _plant(f)
+    structure = f.choice("controller", "structure", list(STRUCTURES), "pid")
+    q = len(STRUCTURES[structure][0])
+    bounds, divisions, refine = _design(f, q, structure)
+    names = f.raw("objectives", "names")
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ValueError(f"objectives.names: must be a list of names; got {names!r}")
     names = check_objectives(names, name="objectives.names")
-    t_final = _get(d, "objectives", "t_final")
-    if not isinstance(t_final, int | float) or isinstance(t_final, bool) or not t_final > 0:
-        raise ValueError(f"objectives.t_final: must be a number > 0; got {t_final!r}")
-    options: dict[str, Any] = {}
-    for sec, key in (("controller", "filter_N"), ("controller", "cta_order"),
-                     ("controller", "cta_scheme"), ("objectives", "n_samples")):
-        value = _get(d, sec, key, required=False)
-        if value is not None:
-            options[key] = value
-    constraints = _get(d, "decision", "constraints", required=False, default=[])
-    if not isinstance(constraints, list):
-        raise ValueError(f"decision.constraints: must be a list of strings; got {constraints!r}")
+    t_final = f.number("objectives", "t_final", above=0.0)
+    options = _options(f, structure, delay, names)
+    constraints = _constraints(f, names)
+    cell_map = f.choice("solver", "cell_map", MAPS, "descent")
     try:
-        parsed = [decision.parse_constraint(str(c)) for c in constraints]
+        problem = pid_problem(plant, bounds, tuple(divisions), controller=structure,
+                              objectives=names, refine=refine, t_final=t_final, delay=delay,
+                              name=d.get("name") or f"{structure} controller", **options)
     except ValueError as exc:
-        raise ValueError(f"decision.constraints: {exc}") from None
-    for c in parsed:
-        if c[0] not in names:
-            raise ValueError(f"decision.constraints: {c[0]!r} is not one of the objectives "
-                             f"{list(names)}")
-    solver_map = _get(d, "solver", "cell_map", required=False, default="descent")
-    try:
-        problem = pid_problem(plant, np.array(rows), tuple(divisions), controller=structure,
-                              objectives=names, refine=tuple(tuple(r) for r in refine),
-                              t_final=float(t_final), delay=delay,
-                              name=str(d.get("name", f"{structure} controller")), **options)
-    except ValueError as exc:
-        raise ValueError(f"{source}: {exc}") from None
-    return ProblemSpec(problem=problem, constraints=parsed, cell_map=solver_map, source=source)
+        raise ValueError(_in_file_terms(str(exc))) from None
+    return ProblemSpec(problem=problem, constraints=constraints, cell_map=cell_map,
+                       source=source)
 
 
 def load_spec(path: str | Path) -> ProblemSpec:
@@ -249,6 +358,12 @@ def load_spec(path: str | Path) -> ProblemSpec:
             d = tomllib.load(fh)
     except FileNotFoundError:
         raise ValueError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ValueError(f"{path}: is a folder, not a problem file") from None
+    except PermissionError:
+        raise ValueError(f"{path}: not readable (permission denied)") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not a text file ({exc.reason})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
     return spec_from_dict(d, source=str(path))

@@ -29,7 +29,7 @@ from ..problems import LQRDelayProblem, PIDProblem
 
 
 def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarray,
-               meta: Mapping[str, Any], *, digits: int = 7) -> Path:
+               meta: Mapping[str, Any], *, digits: int | None = None) -> Path:
     """Write `values` (m, len(columns)) with a metadata header to `path`, atomically.
 
     Parameters
@@ -41,9 +41,10 @@ def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarr
     values : ndarray, shape (m, len(columns))
     meta : mapping
         Header entries; values are stored as JSON. ``scmpaper_version`` is added.
-    digits : int
-        Significant digits written (cell centres and objective values: 7 digits
-        are far finer than the grid resolution).
+    digits : int, optional
+        Significant digits written; by default every value is written exactly (the
+        shortest decimal that reads back as the same float), so designs that differ in the
+        8th digit stay apart. The files under ``data/`` use 7, far finer than their grids.
     """
     values = np.asarray(values, dtype=float)
     if values.ndim != 2 or values.shape[1] != len(columns):
@@ -52,7 +53,8 @@ def save_table(path: str | os.PathLike, columns: Sequence[str], values: np.ndarr
     header = {"scmpaper_version": __version__, **meta}
     lines = [f"# {key}: {json.dumps(val)}" for key, val in header.items()]
     lines.append(",".join(columns))
-    lines += [",".join(f"{v:.{digits}g}" for v in row) for row in values]
+    cell = (lambda v: repr(float(v))) if digits is None else (lambda v: f"{v:.{digits}g}")
+    lines += [",".join(cell(v) for v in row) for row in values]
     atomic_write(path, "\n".join(lines) + "\n")
     return path
 
@@ -124,7 +126,8 @@ def save_run(run: Run, path: str | os.PathLike) -> Path:
     if isinstance(p, LQRDelayProblem):
         meta.update(dt=p.dt, t_final=p.t_final, tau=p.plant.tau)
     values = np.hstack([run.result.pareto_set, run.result.pareto_front])
-    return save_table(path, list(p.variable_names) + list(p.objective_names), values, meta)
+    return save_table(path, list(p.variable_names) + list(p.objective_names), values, meta,
+                      digits=7)
 
 
 def data_path(name: str) -> Path:

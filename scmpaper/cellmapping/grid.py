@@ -20,11 +20,12 @@ are plain sorted int64 arrays of flat indices.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from .._checks import as_bounds, whole_number
+from .._checks import MAX_COUNT, as_bounds, whole_number
 
 SINK: int = -1
 """Flat index of the sink cell: the image of everything outside the grid's box."""
@@ -140,7 +141,10 @@ class CellGrid:
         # C-order strides of the flat index: the last axis varies fastest.
         self._strides = np.ones(self.q, dtype=np.int64)
         self._strides[:-1] = np.cumprod(self.divisions[::-1])[:-1][::-1]
-        self.n_cells = int(np.prod(self.divisions))
+        self.n_cells = math.prod(int(d) for d in self.divisions)  # exact: no int64 overflow
+        if self.n_cells > MAX_COUNT:
+            raise ValueError(f"divisions {self.divisions.tolist()} give {self.n_cells:.3e} cells, "
+                             f"more than 2^62 (flat indices are int64)")
 
     # ------------------------------------------------------------------ basics
     @property

@@ -17,6 +17,7 @@ round on those subcells alone; a region the coarse grid missed is never recovere
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -25,10 +26,11 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from tqdm.auto import tqdm
 
-from .._checks import as_bounds, whole_number
+from .._checks import as_bounds, as_objective_values, whole_number
 from . import cellmap
 from .cellmap import check_map_options
 from .grid import SINK, CellGrid, as_rounds
+from .memory import as_budget, check_memory, round_bytes
 from .pareto import nondominated
 from .unravel import Unravelled, unravel
 
@@ -130,7 +132,7 @@ class SCMResult:
     n_evaluations : int
         Rows evaluated by ``fun`` in total (each centre once).
     n_nan : int
-        Evaluated rows that held a NaN (read as +inf).
+        Evaluated rows that held a NaN (a failed evaluation, read as +inf).
     rounds : list of RoundInfo
         Per round: grid divisions, cells in the map, candidates, Pareto cells, evaluations
         in the round and wall time.
@@ -145,6 +147,8 @@ class SCMResult:
         The cell map used.
     fun_seconds : float
         Wall time spent waiting for ``fun``.
+    nan_designs : ndarray, shape (n_nan, q)
+        The designs whose evaluation returned NaN, in the order they were evaluated.
     """
 
     pareto_set: np.ndarray
@@ -160,6 +164,7 @@ class SCMResult:
     periods: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     cell_map: str = "descent"
     fun_seconds: float = 0.0
+    nan_designs: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def n_pareto(self) -> int:
@@ -181,6 +186,7 @@ class SCMResult:
             "periods": self.periods.tolist(),
             "cell_map": self.cell_map,
             "fun_seconds": self.fun_seconds,
+            "nan_designs": self.nan_designs.tolist(),
         }
 
 
@@ -207,6 +213,11 @@ class _CentreCache:
         """Positions in the cache (or -1) of ``keys``."""
         return cellmap.positions(self.keys, keys)
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes held by the cache."""
+        return self.keys.nbytes + (0 if self.values is None else self.values.nbytes)
+
     def insert(self, keys: np.ndarray, values: np.ndarray) -> None:
         if self.values is None:
             self.values = np.zeros((0, values.shape[1]))
@@ -226,16 +237,8 @@ class _BatchEvaluator:
         self.k: int | None = None
         self.n_evaluations = 0
         self.n_nan = 0
+        self.nan_designs: list[np.ndarray] = []
         self.seconds = 0.0
-
-    def _check(self, F: Any, n: int) -> np.ndarray:
-        F = np.asarray(F, dtype=float)
-        k = self.k if self.k is not None else (F.shape[1] if F.ndim == 2 else -1)
-        if F.ndim != 2 or F.shape[0] != n or F.shape[1] != k or k < 1:
-            want = f"({n}, {self.k})" if self.k is not None else f"({n}, k)"
-            raise ValueError(f"fun must return an array of shape {want} for {n} designs; "
-                             f"got shape {F.shape}")
-        return F
 
     def __call__(self, X: np.ndarray, desc: str = "evaluating") -> np.ndarray:
         n = X.shape[0]
@@ -248,13 +251,13 @@ class _BatchEvaluator:
                   leave=False) as bar:
             if self.executor is None:
                 for c in chunks:
-                    out.append(self._check(self.fun(c), c.shape[0]))
+                    out.append(as_objective_values(self.fun(c), c.shape[0], self.k))
                     bar.update(c.shape[0])
             else:
                 futures = [self.executor.submit(self.fun, c) for c in chunks]
                 try:
                     for c, fut in zip(chunks, futures, strict=True):
-                        out.append(self._check(fut.result(), c.shape[0]))
+                        out.append(as_objective_values(fut.result(), c.shape[0], self.k))
                         bar.update(c.shape[0])
                 except BaseException:  # KeyboardInterrupt too: stop queued work, re-raise
                     for fut in futures:
@@ -263,6 +266,8 @@ class _BatchEvaluator:
         self.seconds += time.perf_counter() - t0
         F = np.concatenate(out, axis=0)
         nan = np.any(np.isnan(F), axis=1)
+        if nan.any():
+            self.nan_designs.append(X[nan])
         self.n_nan += int(nan.sum())
         self.n_evaluations += n
         return np.where(np.isnan(F), np.inf, F)
@@ -304,6 +309,45 @@ def _unpack(target: Solvable | Callable[[np.ndarray], np.ndarray], bounds: Any,
     return target, bounds, divisions, () if refine is None else refine
 
 
+def _check_round(r: int, n_cells: int, q: int, k: int, budget: float, cached: int = 0) -> None:
+    """Refuse round `r` of `n_cells` cells if it would not fit in `budget` bytes."""
+    hint = ("use a coarser grid (divisions), fewer or smaller refinement rounds (refine), or "
+            "a larger budget (max_memory=BYTES in Python, --max-memory GIB on the command line)")
+    check_memory(round_bytes(n_cells, q, k) + cached, budget,
+                 f"round {r} of the cell mapping, {n_cells:,} cells", hint)
+
+
+def check_memory_plan(divisions: Sequence[int], refine: Sequence[Sequence[int]], k: int,
+                      max_memory: float | None = None) -> None:
+    """Refuse, before anything is allocated, a run whose rounds cannot fit in memory.
+
+    The first round holds every cell of the grid; a refinement round holds at least the
+    subcells of one kept cell (how many cells are kept is known only when the previous
+    round has run, and :func:`solve` checks that round again then).
+
+    Parameters
+    ----------
+    divisions : sequence of int
+        Cells per axis of the first grid.
+    refine : sequence of sequence of int
+        Refinement rounds, each with one subdivision per axis.
+    k : int
+        Number of objectives.
+    max_memory : float, optional
+        Budget in bytes (default :func:`.memory.default_max_memory`).
+
+    Raises
+    ------
+    MemoryBudgetError
+        Naming the round, its estimated need, the budget and what to change.
+    """
+    budget = as_budget(max_memory)
+    q = len(divisions)
+    _check_round(0, math.prod(int(d) for d in divisions), q, k, budget)
+    for r, f in enumerate(refine, 1):  # even one kept cell's subcells must fit
+        _check_round(r, math.prod(int(v) for v in f), q, k, budget)
+
+
 def _local_map(cells: np.ndarray, image: np.ndarray, n_cells: int) -> np.ndarray:
     """Cell map as positions in ``cells``, the sink appended as cell ``n`` mapping to itself."""
     n = cells.size
@@ -323,7 +367,8 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
           progress: bool = True,
           max_step: float = 1.0,
           metric: str = "cells",
-          step_rule: str = "centre") -> SCMResult:
+          step_rule: str = "centre",
+          max_memory: float | None = None) -> SCMResult:
     """Approximate the Pareto set of ``min fun(x)`` over a box with the simple cell mapping.
 
     Parameters
@@ -361,6 +406,11 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         The default ``step_rule="centre"`` evaluates nothing but cell centres;
         ``"trial"`` (the group's rule) also evaluates ``fun`` at the trial points, counted
         in ``n_evaluations`` but not cached.
+    max_memory : float, optional
+        Memory budget of a round in bytes (default: 60 % of the machine's memory,
+        :func:`.memory.default_max_memory`; ``float("inf")`` switches the check off). Each
+        round's need is estimated from its cell count, q and k (:func:`.memory.round_bytes`)
+        before anything proportional to the grid is allocated.
 
     Returns
     -------
@@ -370,8 +420,13 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     ------
     ValueError
         For bad ``bounds``, ``divisions``, ``refine``, ``cell_map``, ``descent_backend``,
-        ``chunk_size``, ``executor`` or descent-map options, all before any evaluation; and
-        if ``fun``, called on one centre first, does not return shape (1, k).
+        ``chunk_size``, ``executor``, ``max_memory`` or descent-map options, all before any
+        evaluation; if ``fun``, called on one centre first, does not return shape (1, k) or
+        returns -inf (objectives must be bounded below).
+    MemoryBudgetError
+        A ``ValueError`` raised before a round that would need more than ``max_memory``
+        (after the probe for the first round, before subdividing for the others), with the
+        estimate, the budget and what to change.
 
     Examples
     --------
@@ -393,16 +448,21 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     chunk_size = _check_executor(chunk_size, executor)
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
-    finest = grid.divisions * np.prod(factors, axis=0) if factors else grid.divisions.copy()
-    if np.sum(np.log2(2.0 * finest)) >= 62:
+    budget = as_budget(max_memory)
+    finest_py = [int(d) * math.prod(int(f[j]) for f in factors)
+                 for j, d in enumerate(grid.divisions)]
+    if math.prod(2 * d for d in finest_py) > 2**62:
         raise ValueError("divisions and refine give more than 2^61 finest cells")
+    finest = np.array(finest_py, dtype=np.int64)
     cache = _CentreCache(bounds, finest)
     evaluate = _BatchEvaluator(fun, chunk_size, executor, progress)
 
-    # Probe one centre first: a wrong output shape is reported before the big evaluation.
-    probe = grid.all_cells()[:1]
+    # Probe one centre first, without enumerating the grid: a wrong output is reported, and
+    # k is known for the memory estimate, before anything proportional to the grid exists.
+    probe = np.zeros(1, dtype=np.int64)
     cache.insert(cache.key(grid, probe), evaluate(grid.centres(probe), "probe"))
-    evaluate.k = cache.values.shape[1]
+    evaluate.k = k = cache.values.shape[1]
+    check_memory_plan(grid.divisions, factors, k, budget)
 
     cells = grid.all_cells()
     rounds: list[RoundInfo] = []
@@ -412,6 +472,8 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         t0 = time.perf_counter()
         n_eval0 = evaluate.n_evaluations if r > 0 else 0  # round 0 includes the probe
         if r > 0:
+            n_sub = kept.size * math.prod(int(v) for v in factors[r - 1])
+            _check_round(r, n_sub, grid.q, k, budget, cached=cache.nbytes)
             grid, cells = grid.subdivide(kept, factors[r - 1])
         desc = f"SCM round {r}"
         F = _values(grid, cells, cache, evaluate, desc)
@@ -428,6 +490,8 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         kept_pos = cand[nondominated(F[cand])]
         kept, F_kept = cells[kept_pos], F[kept_pos]
         if add_neighbours and kept.size:
+            check_memory(8 * kept.size * 3**grid.q, budget, f"the neighbours of the "
+                         f"{kept.size} kept cells of round {r}", "set add_neighbours=False")
             nb = np.unique(grid.neighbours(kept))
             nb = np.setdiff1d(nb[nb != SINK], kept, assume_unique=True)
             both = np.concatenate([kept, nb])
@@ -448,4 +512,6 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         pareto_set=grid.centres(kept), pareto_front=F_kept, cells=kept, grid=grid,
         cell_widths=grid.widths.copy(), n_evaluations=evaluate.n_evaluations,
         n_nan=evaluate.n_nan, rounds=rounds, candidates=cells[cand], groups=groups,
-        periods=periods, cell_map=cell_map, fun_seconds=evaluate.seconds)
+        periods=periods, cell_map=cell_map, fun_seconds=evaluate.seconds,
+        nan_designs=(np.concatenate(evaluate.nan_designs) if evaluate.nan_designs
+                     else np.zeros((0, grid.q))))

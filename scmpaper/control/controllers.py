@@ -59,6 +59,27 @@ class ClosedLoop:
         """Closed-loop eigenvalues, shape (n, s)."""
         return np.linalg.eigvals(self.A)
 
+    def finite(self) -> np.ndarray:
+        """Designs whose matrices are all finite (a failed construction gives NaN), (n,) bool."""
+        rows = [np.isfinite(M.reshape(self.n, -1)).all(axis=1)
+                for M in (self.A, self.B, self.C, self.D, self.Cu, self.Du)]
+        return np.logical_and.reduce(rows)
+
+    def select(self, rows: np.ndarray) -> ClosedLoop:
+        """The loops of `rows` (indices or a boolean mask) as a batch of their own.
+
+        Parameters
+        ----------
+        rows : ndarray of int or bool
+            Which designs.
+
+        Returns
+        -------
+        ClosedLoop
+        """
+        return ClosedLoop(A=self.A[rows], B=self.B[rows], C=self.C[rows], D=self.D[rows],
+                          Cu=self.Cu[rows], Du=self.Du[rows], dt=self.dt)
+
     def system(self, i: int) -> control.StateSpace:
         """Design i as a python-control system from r to [y, u] (for checks and plots).
 
@@ -115,6 +136,13 @@ def siso_matrices(plant: control.StateSpace | control.TransferFunction):
     B = np.asarray(plant.B, dtype=float)[:, 0]
     C = np.asarray(plant.C, dtype=float)[0]
     D = float(np.asarray(plant.D, dtype=float)[0, 0])
+    if A.shape[0] == 0 or not (np.any(B) and np.any(C)):
+        raise ValueError("plant must be a dynamic system with a non-zero transfer function; "
+                         f"got {A.shape[0]} states (a zero numerator, or a static gain, has no "
+                         "states left after realisation)")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B)) and np.all(np.isfinite(C))
+            and np.isfinite(D)):
+        raise ValueError("plant must have finite coefficients")
     return A, B, C, D
 
 

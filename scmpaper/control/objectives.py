@@ -110,7 +110,8 @@ REGISTRY: dict[str, Objective] = {o.name: o for o in (
 DEFAULT = ("t_p", "M_p", "e_IAE")
 #: Objectives that the step-objective routines of continuous/digital compute.
 EXACT = DEFAULT
-_SAMPLED = ("ISE", "ITAE", "t_r", "t_s", "u_max")
+#: Objectives computed from a sampled response.
+SAMPLED = ("ISE", "ITAE", "t_r", "t_s", "u_max")
 _FREQUENCY = ("gain_margin", "phase_margin", "M_s")
 
 #: Settling band of t_s and the rise-time levels (python-control's step_info defaults).
@@ -235,12 +236,12 @@ def sampled_objectives(t: np.ndarray, y: np.ndarray, u: np.ndarray, y_final: np.
 
 def _split(names: Sequence[str]) -> tuple[list[str], list[str], list[str]]:
     names = list(names)
-    return ([n for n in names if n in EXACT], [n for n in names if n in _SAMPLED],
+    return ([n for n in names if n in EXACT], [n for n in names if n in SAMPLED],
             [n for n in names if n in _FREQUENCY])
 
 
 def assemble(n: int, names: Sequence[str], parts: dict[str, np.ndarray]) -> np.ndarray:
-    """Columns in the order of `names`; a row with any +inf becomes +inf everywhere.
+    """Columns in the order of `names`; a row with any NaN or +inf is so everywhere.
 
     Parameters
     ----------
@@ -254,11 +255,14 @@ def assemble(n: int, names: Sequence[str], parts: dict[str, np.ndarray]) -> np.n
     Returns
     -------
     ndarray, shape (n, len(names))
-        NaN is read as +inf; the result holds no NaN.
+        A row with a NaN (a failed evaluation: LAPACK did not converge) is NaN in every
+        column; otherwise a row with a non-finite value (an unstable or unsettled loop) is
+        +inf in every column.
     """
     F = np.column_stack([parts[name] for name in names]) if names else np.empty((n, 0))
-    F = np.where(np.isnan(F), np.inf, F)
+    failed = np.any(np.isnan(F), axis=1)
     F[~np.all(np.isfinite(F), axis=1)] = np.inf
+    F[failed] = np.nan
     return F
 
 
@@ -297,7 +301,8 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
         F = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=t_final)
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
-        bad = ~continuous.stable(loops.A)
+        lam = continuous.eigenvalues(loops.A)
+        bad = ~continuous.stable_poles(lam)
         t = np.linspace(0.0, t_final, n_samples)
         ok = np.flatnonzero(~bad)
         vals = np.full((n, len(sampled)), np.inf)
@@ -311,6 +316,7 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
             v = sampled_objectives(t, y, u, yss, sampled)
             v[~settled] = np.inf
             vals[ok] = v
+        vals[~np.all(np.isfinite(lam), axis=1)] = np.nan  # eigenvalues failed: no verdict
         out.update({name: vals[:, j] for j, name in enumerate(sampled)})
     return out
 
@@ -348,7 +354,8 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
         vals = np.full((n, len(sampled)), np.inf)
-        ok = np.flatnonzero(digital.stable_poles(np.linalg.eigvals(loops.A)))
+        lam = continuous.eigenvalues(loops.A)
+        ok = np.flatnonzero(digital.stable_poles(lam))
         if ok.size:
             A, B, C = loops.A[ok], loops.B[ok], loops.C[ok]
             y = digital.step_response(A, B, C, n_steps)
@@ -360,6 +367,7 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
             v = sampled_objectives(dt * np.arange(n_steps + 1), y, u, yss, sampled)
             v[~settled] = np.inf
             vals[ok] = v
+        vals[~np.all(np.isfinite(lam), axis=1)] = np.nan  # eigenvalues failed: no verdict
         out.update({name: vals[:, j] for j, name in enumerate(sampled)})
     return out
 

@@ -56,15 +56,21 @@ def parse_constraint(text: str) -> tuple[str, str, float]:
     Raises
     ------
     ValueError
-        If `text` has neither operator or its right side is not a number.
+        If `text` is not a string, has neither operator, or its right side is not a finite
+        number (``nan`` and ``inf`` are not bounds).
     """
+    if not isinstance(text, str):
+        raise ValueError(f"constraint must be a string such as 'M_p <= 0.05'; got {text!r}")
     for op in _OPS:
         if op in text:
             left, right = text.split(op, 1)
             try:
-                return left.strip(), op, float(right)
+                value = float(right)
             except ValueError:
                 break
+            if not np.isfinite(value):
+                raise ValueError(f"constraint bound must be a finite number; got {text!r}")
+            return left.strip(), op, value
     raise ValueError(f"constraint must read 'NAME <= VALUE' or 'NAME >= VALUE'; got {text!r}")
 
 

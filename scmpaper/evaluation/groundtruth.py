@@ -14,9 +14,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from tqdm.auto import tqdm
 
-from .._checks import whole_number
+from .._checks import as_objective_values, whole_number
 from ..cellmapping.grid import CellGrid
+from ..cellmapping.memory import as_budget, check_memory, evaluation_bytes
 from ..cellmapping.pareto import nondominated
 from . import indicators
 from .normalisation import ideal_nadir, normalise
@@ -36,8 +38,12 @@ class GroundTruth:
     n_evaluations : int
         Centres evaluated (every cell of the grid).
     n_infinite : int
-        Centres with a non-finite objective (unstable or unsettled designs).
+        Centres with a non-finite objective (unstable or unsettled designs, and failed
+        evaluations).
     seconds : float
+        Wall time of the brute force.
+    n_nan : int
+        Centres whose evaluation failed (NaN), a part of ``n_infinite``.
     """
 
     grid: CellGrid
@@ -46,41 +52,64 @@ class GroundTruth:
     n_evaluations: int
     n_infinite: int
     seconds: float
+    n_nan: int = 0
 
 
 def brute_force(fun: Callable[[np.ndarray], np.ndarray], bounds: np.ndarray,
-                divisions: Sequence[int], *, chunk_size: int = 200_000) -> GroundTruth:
+                divisions: Sequence[int], *, chunk_size: int = 200_000,
+                max_memory: float | None = None, progress: bool = False) -> GroundTruth:
     """Evaluate `fun` at every centre of the grid `divisions` over `bounds` and filter.
 
     Parameters
     ----------
     fun : callable
-        Vectorised objectives, (n, q) -> (n, k).
+        Vectorised objectives, (n, q) -> (n, k); +inf for an infeasible design, NaN for a
+        failed evaluation (counted in ``n_nan``), never -inf.
     bounds : array_like, (q, 2)
+        The design box ``[[lo, hi], ...]``.
     divisions : sequence of int
         Cells per axis of the full grid.
     chunk_size : int
         Centres per call of `fun` (bounds the memory of one call).
+    max_memory : float, optional
+        Memory budget in bytes (default: 60 % of the machine's memory, see
+        :mod:`scmpaper.cellmapping.memory`); checked after one probe evaluation, before any
+        array proportional to the grid is allocated.
+    progress : bool
+        Show a progress bar over the centres.
+
+    Returns
+    -------
+    GroundTruth
+
+    Raises
+    ------
+    MemoryBudgetError
+        If the grid's values and the filter would not fit in `max_memory`.
     """
     chunk_size = whole_number(chunk_size, "chunk_size")
+    budget = as_budget(max_memory)
     start = time.perf_counter()
     grid = CellGrid(bounds, divisions)
-    cells = grid.all_cells()
-    F = np.concatenate([_checked(fun, grid.centres(cells[i:i + chunk_size]))
-                        for i in range(0, cells.size, chunk_size)])
-    F = np.where(np.isnan(F), np.inf, F)
-    keep = nondominated(F)
+    probe = as_objective_values(fun(grid.centres(np.zeros(1, dtype=np.int64))), 1)
+    k = probe.shape[1]
+    check_memory(evaluation_bytes(grid.n_cells, grid.q, k), budget,
+                 f"a brute force over {grid.n_cells:,} centres",
+                 "use a coarser grid, or a larger max_memory (bytes)")
+    F = np.empty((grid.n_cells, k))
+    F[0] = probe[0]  # the probe is centre 0: every centre is evaluated exactly once
+    with tqdm(total=grid.n_cells, desc="brute force", unit="centre", disable=not progress,
+              leave=False, initial=1) as bar:
+        for lo in range(1, grid.n_cells, chunk_size):
+            cells = np.arange(lo, min(lo + chunk_size, grid.n_cells), dtype=np.int64)
+            F[cells] = as_objective_values(fun(grid.centres(cells)), cells.size, k)
+            bar.update(cells.size)
+    n_nan = int(np.count_nonzero(np.any(np.isnan(F), axis=1)))
+    F[np.isnan(F)] = np.inf
+    keep = np.flatnonzero(nondominated(F))
     n_inf = int(np.count_nonzero(~np.all(np.isfinite(F), axis=1)))
-    return GroundTruth(grid, cells[keep], F[keep], cells.size, n_inf,
-                       time.perf_counter() - start)
-
-
-def _checked(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray) -> np.ndarray:
-    F = np.asarray(fun(X), dtype=float)
-    if F.ndim != 2 or F.shape[0] != X.shape[0]:
-        raise ValueError(f"fun must map (n, q) designs to (n, k) objectives; got shape "
-                         f"{F.shape} for n = {X.shape[0]}")
-    return F
+    return GroundTruth(grid, keep, F[keep], grid.n_cells, n_inf,
+                       time.perf_counter() - start, n_nan)
 
 
 def compare(cells: np.ndarray, front: np.ndarray, truth: GroundTruth) -> dict[str, float]:

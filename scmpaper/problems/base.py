@@ -125,12 +125,21 @@ class Problem(ABC):
         Returns
         -------
         ndarray, shape (n, k)
-            Columns in the order of ``objective_names``; never NaN.
+            Columns in the order of ``objective_names``; +inf in every column for a design
+            that is unstable or not settled, NaN in every column for a failed evaluation
+            (the closed loop could not be built or its eigenvalues not computed).
         """
         X = as_designs(X, self.n_var)
         if X.shape[0] == 0:
             return np.empty((0, self.n_obj))
-        return self._objectives(self.closed_loop(X), X)
+        loops = self.closed_loop(X)
+        built = loops.finite()
+        if built.all():
+            return self._objectives(loops, X)
+        F = np.full((X.shape[0], self.n_obj), np.nan)
+        if built.any():
+            F[built] = self._objectives(loops.select(built), X[built])
+        return F
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         return self.evaluate(X)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import as_designs, positive
-from ..control import digital, lqr
+from ..control import continuous, digital, lqr
 from ..control import objectives as obj
 from ..control.controllers import ClosedLoop
 from ..control.plants import DelayedPlant, foptd
@@ -92,7 +92,8 @@ class LQRDelayProblem(Problem):
         Returns
         -------
         ndarray, shape (n, s + N)
-            The gains of ``u(k) = -K z(k)`` from :func:`scmpaper.control.lqr.dlqr`.
+            The gains of ``u(k) = -K z(k)`` from :func:`scmpaper.control.lqr.dlqr`; NaN rows
+            where the Riccati iteration did not converge (such designs evaluate to NaN).
 
         Raises
         ------
@@ -106,7 +107,7 @@ class LQRDelayProblem(Problem):
         Q = np.zeros((X.shape[0], nz, nz))
         Q[:, np.arange(s), np.arange(s)] = X[:, :s]
         R = X[:, s:][:, :, None]
-        return lqr.dlqr(self.Az, self.Bz, Q, R)[:, 0, :]
+        return lqr.dlqr(self.Az, self.Bz, Q, R, on_fail="nan")[:, 0, :]
 
     def closed_loop(self, X: np.ndarray) -> ClosedLoop:
         """Discrete closed loops ``z(k+1) = (Az - Bz K) z(k) + Ez r`` (poles in the z-plane).
@@ -134,7 +135,7 @@ class LQRDelayProblem(Problem):
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
         K = -loops.Cu
-        lam = np.linalg.eigvals(loops.A)
+        lam = continuous.eigenvalues(loops.A)
         return LoopFrequency(
             at=lambda rows, w: np.einsum("ps,ps->p", K[rows], self._loop_basis(w)),
             grid=lambda w: K @ self._loop_basis(w).T,

@@ -32,6 +32,9 @@ from ..control.plants import oscillator
 from ..paper.printed import SECT42
 from .base import LoopFrequency, Problem, StepResponse
 
+#: Most samples of a dense response (each design holds n_samples points of y and u).
+MAX_SAMPLES = 1_000_000
+
 
 class _Matrices(NamedTuple):
     """A state-space system's matrices, the pickled form of a python-control system."""
@@ -106,6 +109,9 @@ class PIDProblem(Problem):
         self.delay = positive(self.delay, "delay", allow_zero=True)
         self.filter_N = positive(self.filter_N, "filter_N")
         self.n_samples = whole_number(self.n_samples, "n_samples", minimum=3)
+        if self.n_samples > MAX_SAMPLES:
+            raise ValueError(f"n_samples must be at most {MAX_SAMPLES:,} (each sampled response "
+                             f"holds n_samples points per design); got {self.n_samples:,}")
         if "u_max" in self.objective_names and self.controller == "pid_error":
             raise ValueError("objective_names: u_max is infinite for controller 'pid_error' "
                              "(a step on an unfiltered derivative of the error is an "
@@ -121,9 +127,36 @@ class PIDProblem(Problem):
         else:
             self._loop_plant = self.plant
         self.omega = obj.log_grid(*self._frequency_range())
+        sampled = [nm for nm in self.objective_names if nm in obj.SAMPLED]
+        if sampled and self.n_samples < self.min_samples():
+            raise ValueError(f"n_samples must be at least {self.min_samples():,} for {sampled} "
+                             f"on [0, {self.t_final:g}] s (4 samples per fastest time "
+                             f"constant of the plant, filter and delay; at most "
+                             f"{MAX_SAMPLES:,} are allowed); got {self.n_samples:,}")
         # validates the plant against the structure now
         controller_closed_loop(self._loop_plant, np.zeros((0, self.n_var)), self.controller,
                                filter_N=self.filter_N)
+
+    def min_samples(self) -> int:
+        """Fewest samples the sampled objectives need on ``[0, t_final]``.
+
+        At least 101, and 4 samples per fastest time constant: of the plant's poles, of the
+        derivative filter (``1 / filter_N``, structure "pidf") and of the delay
+        (``delay / 10``); the closed loop of a high-gain design can be faster still, so this
+        is a floor, not a guarantee of accuracy.
+
+        Returns
+        -------
+        int
+        """
+        rates = [float(np.max(np.abs(np.linalg.eigvals(self._A)), initial=0.0))]
+        if self.controller == "pidf":
+            rates.append(self.filter_N)
+        if self.delay > 0:
+            rates.append(10.0 / self.delay)
+        need = 4.0 * self.t_final * max(rates) + 1.0
+        # beyond MAX_SAMPLES no n_samples is accepted: the horizon is too long for the plant
+        return int(max(101.0, np.ceil(need))) if need <= MAX_SAMPLES else MAX_SAMPLES + 1
 
     def __getstate__(self) -> dict:
         # python-control systems hold local lambdas and do not pickle; send their
@@ -180,7 +213,7 @@ class PIDProblem(Problem):
                                               n_samples=self.n_samples)
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
-        lam = np.linalg.eigvals(loops.A)
+        lam = continuous.eigenvalues(loops.A)
         return LoopFrequency(
             at=lambda rows, w: self.loop_response(X[rows], w, pointwise=True),
             grid=lambda w: self.loop_response(X, w),

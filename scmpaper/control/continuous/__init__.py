@@ -9,8 +9,8 @@
 """
 
 from .exact import SETTLE_FRACTION, step_objectives
-from .modal import Modes, as_batch, modal_decomposition, stable, stable_poles
+from .modal import Modes, as_batch, eigenvalues, modal_decomposition, stable, stable_poles
 from .response import step_response, step_responses
 
-__all__ = ["SETTLE_FRACTION", "Modes", "as_batch", "modal_decomposition", "stable",
-           "stable_poles", "step_objectives", "step_response", "step_responses"]
+__all__ = ["SETTLE_FRACTION", "Modes", "as_batch", "eigenvalues", "modal_decomposition",
+           "stable", "stable_poles", "step_objectives", "step_response", "step_responses"]

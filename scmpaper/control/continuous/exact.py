@@ -432,7 +432,10 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
       over the last period of the slowest oscillation. The paper's Fig. 8 design,
       with a slow pole near -0.07 and ``t_final = 20``, passes easily (its transient
       at 20 s is about 5e-3);
-    * numerical failures (eigen-decomposition, overflow): never NaN.
+    * numerical failures of the transient (overflow): never NaN.
+
+    A row whose eigenvalues LAPACK cannot compute is NaN in every objective: a failed
+    evaluation, which :func:`scmpaper.cellmapping.scm.solve` counts (``n_nan``).
 
     Rows with a nearly defective ``A`` (eigenvector condition number above 1e6) are
     evaluated from the matrix exponential of an augmented matrix instead of the modal
@@ -495,4 +498,5 @@ def _block_objectives(A, B, C, D, T: float, r: float) -> np.ndarray:
         if rows.size:
             out[rows] = _expm_objectives(A[rows], B[rows], C[rows], D[rows], lam[rows], T, r)
     out[~np.all(np.isfinite(out), axis=1)] = np.inf
+    out[~np.all(np.isfinite(lam), axis=1)] = np.nan  # the eigenproblem failed: no verdict
     return out

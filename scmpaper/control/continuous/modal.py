@@ -147,6 +147,33 @@ def modal_decomposition(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> Modes:
     return Modes(lam, g, ok)
 
 
+def eigenvalues(A: np.ndarray) -> np.ndarray:
+    """Eigenvalues of a batch of square matrices; NaN rows where LAPACK does not converge.
+
+    ``np.linalg.eigvals`` raises for the whole batch when one matrix fails; here only that
+    matrix's row is lost, so a failed evaluation is a NaN design and not a failed batch.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, s, s)
+        Matrices.
+
+    Returns
+    -------
+    ndarray of complex, shape (n, s)
+    """
+    try:
+        return np.linalg.eigvals(A).astype(complex, copy=False)
+    except np.linalg.LinAlgError:
+        lam = np.full(A.shape[:2], np.nan, dtype=complex)
+        for i in range(A.shape[0]):  # only after a failure: find the rows that fail
+            try:
+                lam[i] = np.linalg.eigvals(A[i])
+            except np.linalg.LinAlgError:
+                pass
+        return lam
+
+
 def stable_poles(lam: np.ndarray) -> np.ndarray:
     """Rows of eigenvalues ``lam`` (n, s) of a stable continuous loop, (n,) bool.
 
@@ -184,4 +211,4 @@ def stable(A: np.ndarray) -> np.ndarray:
     """
     if A.shape[0] == 0:
         return np.zeros(0, dtype=bool)
-    return stable_poles(np.linalg.eigvals(A))
+    return stable_poles(eigenvalues(A))

@@ -1,0 +1,161 @@
+"""What a round of the method will hold in memory, checked before it is allocated.
+
+A round of :func:`scmpaper.cellmapping.scm.solve` holds, for every cell of the round, its
+flat index and cache key, its centre (q floats), its objective values (k), the
+finite-difference Jacobian (k x q) and the direction (q), the image and Hsu's group,
+period and step numbers, and the temporaries of the filter. :func:`round_bytes` turns that
+into bytes; it is calibrated on measured peaks (10^6 cells of the triangle problem, q = k = 3:
+516 MiB measured, 618 MiB estimated) and errs on the large side. :func:`check_memory`
+refuses a round that would need more than the budget, with a message that names the
+figure, the budget and what to change, before anything proportional to the grid exists.
+
+The default budget is 60 % of the machine's memory (or of the cgroup limit a container
+sets, if smaller); pass ``max_memory`` (bytes, or ``float("inf")`` to switch the check off)
+to :func:`scmpaper.cellmapping.scm.solve` or :func:`scmpaper.evaluation.groundtruth.brute_force`
+to change it.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+#: Share of the machine's memory a round may use by default.
+DEFAULT_FRACTION = 0.6
+#: Fallback budget when the machine's memory cannot be read.
+_FALLBACK_BYTES = 8 * 2**30
+
+
+class MemoryBudgetError(ValueError):
+    """A computation would need more memory than its budget (raised before allocating)."""
+
+
+def machine_memory() -> int:
+    """Bytes of memory this process may use: physical memory, or a smaller cgroup limit.
+
+    Returns
+    -------
+    int
+    """
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # not a POSIX system
+        total = _FALLBACK_BYTES
+    for limit_file in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            text = Path(limit_file).read_text().strip()
+        except OSError:
+            continue
+        if text.isdigit():
+            total = min(total, int(text))
+    return int(total)
+
+
+def default_max_memory() -> int:
+    """The default budget: :data:`DEFAULT_FRACTION` of :func:`machine_memory`.
+
+    Returns
+    -------
+    int
+    """
+    return int(DEFAULT_FRACTION * machine_memory())
+
+
+def as_budget(max_memory: float | None) -> float:
+    """A memory budget in bytes: None gives the default; otherwise a number > 0.
+
+    Parameters
+    ----------
+    max_memory : float or None
+        Bytes; ``float("inf")`` switches the check off.
+
+    Returns
+    -------
+    float
+    """
+    if max_memory is None:
+        return float(default_max_memory())
+    if isinstance(max_memory, bool) or not isinstance(max_memory, int | float):
+        raise ValueError(f"max_memory must be a number of bytes (or None for the default); "
+                         f"got {max_memory!r}")
+    if not max_memory > 0:
+        raise ValueError(f"max_memory must be > 0 bytes; got {max_memory!r}")
+    return float(max_memory)
+
+
+def round_bytes(n_cells: int, q: int, k: int) -> int:
+    """Estimated peak bytes of one round of the method on `n_cells` cells.
+
+    Parameters
+    ----------
+    n_cells : int
+        Cells in the round.
+    q : int
+        Design variables.
+    k : int
+        Objectives.
+
+    Returns
+    -------
+    int
+        ``8 (24 + 6 q + 4 k + 3 k q)`` bytes a cell: int64 indices, keys and Hsu's numbers,
+        float64 centres, values, Jacobian, direction and the temporaries of each stage.
+
+    Examples
+    --------
+    >>> round(round_bytes(10**6, 3, 3) / 2**20)  # MiB for a million cells, q = k = 3
+    618
+    """
+    return int(n_cells) * 8 * (24 + 6 * q + 4 * k + 3 * k * q)
+
+
+def evaluation_bytes(n_cells: int, q: int, k: int) -> int:
+    """Estimated peak bytes of evaluating and filtering every centre of a grid (brute force).
+
+    Parameters
+    ----------
+    n_cells : int
+        Centres evaluated.
+    q : int
+        Design variables.
+    k : int
+        Objectives.
+
+    Returns
+    -------
+    int
+        ``8 (4 + 3 k)`` bytes a centre: indices, values and the filter's ranks, the centres
+        themselves being made chunk by chunk.
+    """
+    return int(n_cells) * 8 * (4 + 3 * k)
+
+
+def _fmt(n_bytes: float) -> str:
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if n_bytes >= size:
+            return f"{n_bytes / size:.1f} {unit}"
+    return f"{n_bytes / 2**10:.1f} KiB"
+
+
+def check_memory(n_bytes: float, budget: float, what: str, hint: str) -> None:
+    """Raise :class:`MemoryBudgetError` if `n_bytes` exceeds `budget`.
+
+    Parameters
+    ----------
+    n_bytes : float
+        Estimated need.
+    budget : float
+        Allowed bytes.
+    what : str
+        What needs the memory (e.g. ``"round 0: 8,000,000,000 cells"``).
+    hint : str
+        How to change it (a coarser grid, fewer rounds, ``max_memory``).
+
+    Raises
+    ------
+    MemoryBudgetError
+        Naming the estimate, the budget and the hint.
+    """
+    if n_bytes > budget:
+        raise MemoryBudgetError(f"{what} would need about {_fmt(n_bytes)} of memory, more than "
+                                f"the budget of {_fmt(budget)}; {hint}")
