@@ -95,6 +95,15 @@ def bench_pareto(n: int, n_sub: int, n_brute: int) -> None:
         f"moocore {t_sph_moo:.3f} s ({t_sph / t_sph_moo:.1f}x)"
     )
 
+    # The weak filter (strictly beaten in every objective) on the same clouds, with ties
+    L = np.round(F, 2)  # a lattice: many ties, where weak and Pareto differ
+    for name, P in (("random", F), ("lattice (ties)", L), ("sphere octant", X)):
+        t_weak = best_time(lambda P=P: nondominated(P, kind="weak"), repeat=1)
+        t_pareto = best_time(lambda P=P: nondominated(P), repeat=1)
+        print(f"  weak filter, {name:14s}: {n:,d} points in {t_weak:.3f} s, Pareto filter "
+              f"{t_pareto:.3f} s (ratio {t_weak / t_pareto:.2f}); kept "
+              f"{int(nondominated(P, kind='weak').sum()):,} vs {int(nondominated(P).sum()):,}")
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

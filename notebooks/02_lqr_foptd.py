@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from scmpaper.app import results
-from scmpaper.paper import printed, reproduce, tables
+from scmpaper.paper import counts, printed, reproduce, tables
 from scmpaper.problems import lqr_foptd
 from scmpaper.show import figures, views
 
@@ -103,7 +103,7 @@ print(f"wall time: {run.seconds:.2f} s   (paper: {printed.SECT41['cpu_minutes']:
 truth = reproduce.brute_force(problem)
 trial = reproduce.sect41(step_rule="trial")  # the authors' step-halving rule, for comparison
 print(tables.format_comparison({"SCM, centre rule": reproduce.compare(run, truth),
-                                   "SCM, trial rule": reproduce.compare(trial, truth)}, truth))
+                                "SCM, trial rule": reproduce.compare(trial, truth)}, truth))
 periodic = res.rounds[-1].n_candidates
 print(f"periodic cells of the cell map (Pareto candidates before the filter): {periodic}")
 
@@ -112,11 +112,73 @@ print(f"periodic cells of the cell map (Pareto candidates before the filter): {p
 # all with either step rule (notebook 03 explains the rules), so the paper's 1,198 cannot be
 # the non-dominated cells of this grid. Two reasons make many cells periodic here: the peak
 # time of a sampled response is piecewise constant (a multiple of 0.05 s), so its
-# finite-difference gradient is often zero and the descent direction (14) vanishes; and proportional
-# weights give the same gain, so whole rays of cells share one objective vector. Our periodic
-# cells (before the non-dominance filter) number in the thousands — the paper's count lies
-# between the two, which suggests that its filter was not a full non-dominance filter over all
-# candidates.
+# finite-difference gradient is often zero and the descent direction (14) vanishes; and
+# proportional weights give the same gain, so whole rays of cells share one objective vector.
+# Our periodic cells (before the non-dominance filter) number in the thousands — the paper's
+# count lies between the two, which suggests that its filter was not a full non-dominance
+# filter over all candidates. The next two sections test that.
+
+# %% [markdown]
+# ### What the cell map contributes
+#
+# With the centre rule a step goes to a cell whose centre dominates the cell's own, so every
+# centre that no other dominates is a cell no step leaves; the filter then keeps exactly the
+# non-dominated centres, whatever the map did with the rest. The same pipeline with no map
+# at all (every centre to the filter) shows it, beside the authors' trial rule:
+
+# %%
+runs_map = {"descent, centre": run, "descent, trial": trial,
+            "no map": reproduce.sect41(cell_map="none")}
+print(tables.format_map_rounds(runs_map))
+print("centre rule and no map keep the same cells:",
+      np.array_equal(run.result.cells, runs_map["no map"].result.cells))
+
+# %% [markdown]
+# On this grid the map names 3,879 of 6,000 cells as candidates and keeps the 65
+# non-dominated ones; with no map the filter sees all 6,000 and keeps the same 65. With no
+# refinement there is nothing else the method could save: the brute force *is* the method
+# here, and the map decides nothing.
+#
+# ### Where the paper's 1,198 may come from
+#
+# Three choices the paper leaves open move the count (notebook 03 has the details): the
+# filter — the MATLAB test `if F(w) <= F(v) & F(w) ~= F(v)` removes a cell only when another
+# is strictly better in every objective, the **weak** filter; the overshoot — clipped at 0 or
+# signed; and the step rule of the map. Every combination on the paper's 6,000-cell grid, by
+# SCM and by a brute force over the same grid:
+
+# %%
+signed = lqr_foptd(overshoot="signed")
+tab41 = counts.tabulate(signed)
+count_rows = counts.count_table(signed, {None: tab41}, maps=(
+    ("descent", "centre"), ("descent", "trial"), ("dominance", "centre")))
+print(tables.format_counts(count_rows, printed.SECT41["pareto_cells"]))
+
+# %% [markdown]
+# The standard filter gives 65 whatever the rest; the weak filter gives 1,834 by brute force
+# and, with SCM, between 144 (the dominance map, which leaves cells with a dominating
+# neighbour) and 1,832 (the trial rule); the centre rule keeps 1,517, 27 % above the paper's
+# 1,198. The overshoot convention does not matter here: the sampled responses overshoot, and
+# none ties at $M_p = 0$. So a weak filter explains the order of magnitude of the paper's
+# count, but no combination reproduces it as closely as in Sect. 4.2 — the remaining
+# difference depends on details of the 2013 map that the paper does not give.
+#
+# One more number the paper's Fig. 4 does not explain: its design (the Fig. 4 weights) is
+# presented as the smallest-$e_{IAE}$ design of the Pareto set, but over all 6,000 centres the
+# smallest $e_{IAE}$ is elsewhere:
+
+# %%
+x_min, f_min = counts.smallest(tab41, signed.objective_names)
+print(f"smallest e_IAE of the 6,000 centres: [Q1, Q2, R] = {np.round(x_min, 5).tolist()}, "
+      f"t_p = {f_min[0]:.2f} s, M_p = {100 * f_min[1]:.2f} %, e_IAE = {f_min[2]:.4f}")
+print(f"Fig. 4 design [3.10, 495.0, 0.012]: t_p = {f4[0]:.2f} s, M_p = {100 * f4[1]:.2f} %, "
+      f"e_IAE = {f4[2]:.4f}")
+
+# %% [markdown]
+# That centre has an $e_{IAE}$ 2 % below Fig. 4's, with a faster peak (0.85 s against 1.05 s)
+# but 2.2 % overshoot against 0.18 %: both are Pareto optimal, and the paper's "smallest
+# $e_{IAE}$" design is not the smallest of its own grid — unless its objectives were computed
+# differently (its printed $e_{IAE} = 0.4407$ already cannot come from (16), see above).
 
 # %% [markdown]
 # ## Fig. 1: the Pareto set in $[Q_1, Q_2, R]$

@@ -36,9 +36,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from scmpaper.app import results
-from scmpaper.paper import fine_structure, printed, reproduce, tables
+from scmpaper.cellmapping.pareto import nondominated
+from scmpaper.evaluation import groundtruth
+from scmpaper.paper import counts, fine_structure, printed, reproduce, tables
 from scmpaper.problems import pid_oscillator
-from scmpaper.show import figures, views
+from scmpaper.show import figures, lattice_figures, views
 
 problem = pid_oscillator()
 print(problem.name)
@@ -88,6 +90,44 @@ for name, r in runs.items():
 
 # %%
 print(tables.format_fig8_cells(problem))
+
+# %% [markdown]
+# ## What the cell map contributes
+#
+# With the centre rule, a step goes to a cell whose centre *dominates* the cell's own; so a
+# centre that no other centre of the round dominates is a cell that no step leaves, a
+# candidate. The filter then keeps exactly the non-dominated centres of the round, whatever
+# the map did with the others. Put to the test: beside the centre-rule run, the same pipeline
+# with **no map at all** (every centre of a round goes to the filter, the kept cells are
+# subdivided), and the authors' trial rule, whose moves are judged at off-centre points:
+
+# %%
+runs_map = {"descent, centre": runs["centre 7x7x7"], "descent, trial": runs["trial 7x7x7"],
+            "no map": reproduce.sect42(cell_map="none")}
+print(tables.format_map_rounds(runs_map))
+same = np.array_equal(runs_map["no map"].result.cells, runs["centre 7x7x7"].result.cells)
+print("centre rule and no map keep the same cells:", same)
+
+# %% tags=["nbval-ignore-output"]
+for name, r in runs_map.items():
+    print(f"{name:16s} wall time {r.seconds:6.2f} s")
+
+# %% [markdown]
+# The centre rule names 3,347 of the first round's 4,320 cells as candidates — on the
+# $M_p = 0$ plateau most cells have no dominating neighbour, so the map is nearly inert — and
+# keeps 446, the non-dominated centres; no map at all keeps the same 446, and after the
+# 7 × 7 × 7 refinement the same 21,882 cells. (In a refinement round the two can differ in
+# principle: the descent map may step out of the refined set to a centre of a discarded
+# coarse cell that dominates, and then drops a cell that no map keeps; that cell is dominated
+# on the fine grid, so the map's answer is the better one. `tests/test_scm.py` checks both
+# statements on random problems.) The authors' trial rule judges a move at an off-centre trial
+# point, so it can move a non-dominated cell away: it keeps fewer cells and loses
+# non-dominated ones (recall 60.7 % against the ground truth below).
+#
+# **What this means for the paper's method:** on these problems the savings of SCM over a
+# brute force come from subdividing only the cells a round keeps — 157,000 evaluations
+# instead of 1,481,760 — not from the cell map, which here only names candidates that the
+# non-dominance filter would have found anyway.
 
 # %% [markdown]
 # ## Fig. 5: the Pareto set in $[k_p, k_i, k_d]$
@@ -152,6 +192,47 @@ for name in ("centre 3x3x3", "centre 7x7x7"):
     print(f"{name}: {tables.format_lattice_levels(fine_structure.lattice_levels(r.pareto_set, f))}")
 
 # %% [markdown]
+# ### The direct test: off the lattice the strands vanish
+#
+# If the strands are lattice lines, a front of designs that lie on no lattice must be a
+# continuous cloud. We draw 500,000 designs at random: half uniform in the box, a quarter
+# each within 2 % of the faces $k_p = 50$ and $k_d = 2$ where the Pareto set lies, evaluate
+# them and keep the non-dominated ones. The statistic: the share of a front's designs near a
+# face whose free coordinate ($k_i$ near $k_d = 2$, $k_d$ near $k_p = 50$) lies within 5 % of a
+# cell width of a lattice line of the 210 × 126 × 56 grid. For the grid's front it is 1 by
+# construction; for designs that ignore the lattice it is 0.1 (the lines' share of the axis).
+
+# %%
+X_off = fine_structure.off_lattice_sample(problem, 500_000, [(0, "hi"), (2, "hi")], seed=0)
+F_off = problem.evaluate(X_off)
+nd = nondominated(F_off)
+X_off, F_off = X_off[nd], F_off[nd]
+grid = res.grid
+print(f"off-lattice front: {nd.sum():,} non-dominated of {nd.size:,} random designs "
+      f"(the grid's front: {res.n_pareto:,} cells)")
+for name, X in (("grid front", res.pareto_set), ("off-lattice front", X_off)):
+    f = fine_structure.box_faces(problem, X)
+    on_kd, on_kp = np.char.find(f, "k_d = 2") >= 0, np.char.find(f, "k_p = 50") >= 0
+    share_ki = fine_structure.lattice_share(X[on_kd, 1], grid.lo[1], grid.widths[1])
+    share_kd = fine_structure.lattice_share(X[on_kp, 2], grid.lo[2], grid.widths[2])
+    print(f"{name:18s} on lattice lines: k_i near k_d = 2 {share_ki:.3f} ({on_kd.sum()} designs),"
+          f" k_d near k_p = 50 {share_kd:.3f} ({on_kp.sum()} designs)")
+
+# %%
+fig = lattice_figures.fronts_t_p_e_iae({"grid front (7 x 7 x 7)": res.pareto_front,
+                                        "off-lattice front": F_off}, t_p_max=0.3,
+                                       title="Fig. 6 projected, t_p <= 0.3 s: strands on the "
+                                             "grid, a continuous cloud off it")
+plt.show()
+
+# %% [markdown]
+# Off the lattice the share falls to the level of chance (about 0.1) and the projection is a
+# continuous cloud with no strands: the "fine structure" is the trace of the grid, not a
+# property of the control problem. (A random search finds it smooth, which is the opposite of
+# the paper's remark that the structure "cannot be readily obtained with random search
+# algorithms".)
+
+# %% [markdown]
 # Two more features shape the front:
 #
 # * **Overshoot or none.** A group of Pareto designs never exceeds the reference ($M_p = 0$):
@@ -211,10 +292,14 @@ print(f"paper's Fig. 8 design {g8.tolist()}: t_p = {f8[0]:.4f}, M_p = {f8[1]:.4f
 # centre by brute force and filter for non-dominance; the result is the true Pareto set *of
 # the grid* to compare SCM with. Because both live on the same grid, the comparison is a
 # comparison of cell sets; the distance between the fronts is measured in objectives
-# normalised by the true front's ideal and nadir points.
+# normalised by the true front's ideal and nadir points. (Every centre is evaluated once, with
+# the overshoot signed; the clipped $M_p$ of the paper's definition is $\max(0, M_p)$ of it,
+# and the signed values serve the next section.)
 
 # %%
-truth = reproduce.brute_force(problem, refine=(7, 7, 7))
+signed = pid_oscillator(overshoot="signed")  # the clipped M_p is max(0, signed M_p)
+tab = {(7, 7, 7): counts.tabulate(signed, (7, 7, 7))}
+truth = groundtruth.from_values(tab[7, 7, 7].grid, tab[7, 7, 7].clipped(1), tab[7, 7, 7].seconds)
 print(f"true non-dominated cells: {truth.cells.size} of {truth.n_evaluations} evaluated")
 comparison = {name: reproduce.compare(r, truth) for name, r in runs.items()
               if r.refine == ((7, 7, 7),)}
@@ -228,6 +313,50 @@ fronts = {name: runs[name].result.pareto_front for name in comparison}
 missed = {name: reproduce.missed(runs[name], truth) for name in comparison}
 fig = figures.truth_comparison(truth.front, fronts, missed, x=1, y=2)
 plt.show()
+
+# %% [markdown]
+# ## Where the paper's 5,961 cells may come from
+#
+# The ground truth of the finest grid has 21,897 non-dominated cells, the paper 5,961. Three
+# choices the paper leaves open move the count:
+#
+# * **the filter.** Definition 1 (b) written in MATLAB as `if F(w) <= F(v) & F(w) ~= F(v)`
+#   is true only when *every* element of the vector test is, so a cell is removed only if
+#   another is strictly better in all three objectives: the **weakly** non-dominated set
+#   (`nondominated(F, kind="weak")`). The group's later public code
+#   (`jqsun1/Programs_For_Cell_Mapping` on GitHub, `pSCMMOP_gpu/scm_mop.cu`) uses standard
+#   dominance, so this is an inference about the 2013 program;
+# * **the overshoot.** Clipped at 0, thousands of designs tie at $M_p = 0$; signed
+#   ($(\max y - r)/r$, `overshoot="signed"`), the ties disappear — Fig. 8's design has
+#   $M_p \approx -3 \cdot 10^{-6}$, which prints as 0;
+# * **the refinement.** Fig. 8's gains are centres of the first grid split 3 × 3 × 3 (above),
+#   and the group's GPU code subdivides into $2\,\mathrm{div} + 1 = 3$ per axis.
+#
+# Every combination, by SCM (centre rule) and by a brute force over the same grid; the SCM
+# runs read their values from the brute force's table (every centre they evaluate is a
+# centre of that grid, since the splits are odd):
+
+# %%
+tab = {f: tab.get(f) or counts.tabulate(signed, f) for f in ((3, 3, 3), (5, 5, 5), (7, 7, 7))}
+count_rows = counts.count_table(signed, tab)
+print(tables.format_counts(count_rows, printed.SECT42["pareto_cells"]))
+best = counts.closest(count_rows, printed.SECT42["pareto_cells"])
+print(f"closest: {best.dominance} filter, {best.overshoot} overshoot, "
+      f"{'x'.join(map(str, best.refine))} split: brute force {best.brute_force:,}, "
+      f"SCM {best.scm:,} (paper {printed.SECT42['pareto_cells']:,})")
+
+# %% tags=["nbval-ignore-output"]
+print("tabulation wall time:", ", ".join(f"{'x'.join(map(str, f))} {t.seconds:.1f} s"
+                                         for f, t in tab.items()))
+
+# %% [markdown]
+# The weak filter with the signed overshoot on the 3 × 3 × 3 split comes within about 1 % of
+# the paper's 5,961 by brute force (6,029) and within 3 % by SCM (5,787); no other
+# combination comes near (the standard filter gives 4,036 to 22,324 cells, the weak filter
+# with the clipped overshoot keeps every $M_p = 0$ tie: 15,372 to 188,534). This is an inference — three unstated
+# choices that together reproduce one printed number — not a fact the paper states; but it
+# is consistent with the Fig. 8 design lying on the 3 × 3 × 3 lattice, and with the paper's
+# front having so few $M_p = 0$ designs.
 
 # %% [markdown]
 # ## Reproduction table

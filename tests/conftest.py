@@ -33,3 +33,20 @@ def brute_nondominated(F, block=256):
     out = np.zeros(F.shape[0], dtype=bool)
     out[finite] = keep
     return out
+
+
+def brute_weakly_nondominated(F):
+    """Rows that no other row beats strictly in every objective (O(n^2), in blocks)."""
+    F = np.asarray(F, dtype=float)
+    finite = np.all(np.isfinite(F), axis=1)
+    G = F[finite]
+    keep = np.zeros(G.shape[0], dtype=bool)
+    for lo in range(0, G.shape[0], 256):
+        B = G[lo:lo + 256]
+        lt = np.ones((B.shape[0], G.shape[0]), dtype=bool)
+        for j in range(G.shape[1]):
+            lt &= G[None, :, j] < B[:, None, j]
+        keep[lo:lo + 256] = ~np.any(lt, axis=1)
+    out = np.zeros(F.shape[0], dtype=bool)
+    out[finite] = keep
+    return out

@@ -3,7 +3,7 @@
 import moocore
 import numpy as np
 import pytest
-from conftest import brute_nondominated
+from conftest import brute_nondominated, brute_weakly_nondominated
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -117,3 +117,33 @@ def test_against_pymoo_sorting():
         F = np.vstack([rng.random((20_000, k)), sphere_octant(2_000, k, k)])
         front = NonDominatedSorting().do(F, only_non_dominated_front=True)
         assert np.array_equal(pareto_front(F), np.sort(front))
+
+
+@settings(max_examples=300, deadline=None)
+@given(objective_sets())
+def test_weak_filter_matches_its_definition(F):
+    weak = nondominated(F, kind="weak")
+    assert np.array_equal(weak, brute_weakly_nondominated(F))
+    assert np.all(weak[nondominated(F)])  # every Pareto point is weakly non-dominated
+
+
+@pytest.mark.parametrize(("n", "k", "levels"), [(3000, 3, 4), (3000, 2, 0), (2000, 4, 3)])
+def test_weak_filter_on_larger_sets_with_ties(n, k, levels):
+    rng = np.random.default_rng(n + k)
+    F = rng.integers(0, levels, (n, k)).astype(float) if levels else rng.random((n, k))
+    assert np.array_equal(nondominated(F, kind="weak"), brute_weakly_nondominated(F))
+
+
+def test_weak_filter_on_a_million_points_agrees_with_moocore():
+    # a point is weakly dominated iff some Pareto point beats it strictly everywhere
+    F = np.round(np.random.default_rng(7).random((1_000_000, 3)), 3)  # ties on a lattice
+    P = F[moocore.is_nondominated(F, keep_weakly=True)]
+    beaten = np.zeros(F.shape[0], dtype=bool)
+    for p in P:
+        beaten |= np.all(F > p, axis=1)
+    assert np.array_equal(nondominated(F, kind="weak"), ~beaten)
+
+
+def test_unknown_kind():
+    with pytest.raises(ValueError, match="kind must be one of"):
+        nondominated(np.zeros((2, 2)), kind="strict")

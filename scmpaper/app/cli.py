@@ -137,7 +137,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         return _fail("solve", exc)
     t0 = time.perf_counter()
     try:
-        res = scm.solve(p, cell_map=spec.cell_map, progress=args.progress, max_memory=budget)
+        res = scm.solve(p, cell_map=spec.cell_map, dominance=spec.dominance,
+                        progress=args.progress, max_memory=budget)
     except MemoryBudgetError as exc:  # a refinement round, once the kept cells are known
         return _fail("solve", f"{args.problem}: design.refine: {exc}")
     except KeyboardInterrupt:
@@ -158,6 +159,7 @@ def _write_pareto(target: Path, spec, res, source: str) -> Path:
     meta = {"problem": p.name, "source": str(source), "controller": p.controller,
             "bounds": p.bounds.tolist(), "divisions": list(p.divisions),
             "refine": [list(r) for r in p.refine], "cell_map": spec.cell_map,
+            "dominance": spec.dominance, "overshoot": p.overshoot,
             "objectives": list(p.objective_names), "t_final": p.t_final,
             "n_pareto": int(finite.sum()), "n_evaluations": int(res.n_evaluations),
             "n_nan": int(res.n_nan), "regenerate": f"scmpaper solve {source}"}

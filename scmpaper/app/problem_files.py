@@ -50,9 +50,11 @@ import numpy as np
 
 from .._checks import MAX_COUNT
 from ..cellmapping.cellmap import MAPS
+from ..cellmapping.pareto import KINDS
 from ..control.controllers import STRUCTURES
 from ..control.delay import SCHEMES
 from ..control.objectives import SAMPLED, check_objectives
+from ..control.overshoot import OVERSHOOTS
 from ..evaluation import decision
 from ..problems import PIDProblem, pid_problem
 from ..problems.pid_gains import MAX_SAMPLES
@@ -64,8 +66,8 @@ __all__ = ["ProblemSpec", "load_spec", "spec_from_dict"]
 _SECTIONS = {"name": None, "plant": ("num", "den", "delay"),
              "controller": ("structure", "filter_N", "cta_order", "cta_scheme"),
              "design": ("bounds", "divisions", "refine"),
-             "objectives": ("names", "t_final", "n_samples"),
-             "decision": ("constraints",), "solver": ("cell_map",)}
+             "objectives": ("names", "t_final", "n_samples", "overshoot"),
+             "decision": ("constraints",), "solver": ("cell_map", "dominance")}
 
 
 @dataclass
@@ -81,7 +83,9 @@ class ProblemSpec:
         of the problem's objectives; empty when there are none.
     cell_map : str
         The ``[solver]`` cell map for :func:`scmpaper.cellmapping.scm.solve`,
-        ``"descent"`` (default) or ``"dominance"``.
+        ``"descent"`` (default), ``"dominance"`` or ``"none"``.
+    dominance : str
+        The ``[solver]`` candidate filter, ``"pareto"`` (default) or ``"weak"``.
     source : str
         Where the problem came from: the file's path, or ``"<dict>"``.
     """
@@ -90,6 +94,7 @@ class ProblemSpec:
     constraints: list[tuple[str, str, float]] = field(default_factory=list)
     cell_map: str = "descent"
     source: str = "<dict>"
+    dominance: str = "pareto"
 
 
 class _Fields:
@@ -235,6 +240,10 @@ def _options(f: _Fields, structure: str, delay: float, names: tuple[str, ...]) -
         options["cta_order"] = f.count("controller", "cta_order", minimum=1, maximum=200)
     if f.has("controller", "cta_scheme"):
         options["cta_scheme"] = f.choice("controller", "cta_scheme", SCHEMES, "chebyshev")
+    if f.has("objectives", "overshoot"):
+        if "M_p" not in names:
+            raise ValueError("objectives.overshoot: only M_p uses it, and it is not chosen")
+        options["overshoot"] = f.choice("objectives", "overshoot", OVERSHOOTS, "clipped")
     if f.has("objectives", "n_samples"):
         sampled = [nm for nm in names if nm in SAMPLED]
         if not sampled:
@@ -267,7 +276,7 @@ _FIELD_OF = {"bounds": "design.bounds", "divisions": "design.divisions",
              "filter_N": "controller.filter_N", "cta_order": "controller.cta_order",
              "cta_scheme": "controller.cta_scheme", "delay": "plant.delay",
              "plant": "plant", "controller": "controller.structure",
-             "scheme": "controller.cta_scheme"}
+             "scheme": "controller.cta_scheme", "overshoot": "objectives.overshoot"}
 
 
 def _in_file_terms(message: str) -> str:
@@ -323,6 +332,7 @@ def _spec(d: Mapping[str, Any], source: str) -> ProblemSpec:
     options = _options(f, structure, delay, names)
     constraints = _constraints(f, names)
     cell_map = f.choice("solver", "cell_map", MAPS, "descent")
+    dominance = f.choice("solver", "dominance", KINDS, "pareto")
     try:
         problem = pid_problem(plant, bounds, tuple(divisions), controller=structure,
                               objectives=names, refine=refine, t_final=t_final, delay=delay,
@@ -330,7 +340,7 @@ def _spec(d: Mapping[str, Any], source: str) -> ProblemSpec:
     except ValueError as exc:
         raise ValueError(_in_file_terms(str(exc))) from None
     return ProblemSpec(problem=problem, constraints=constraints, cell_map=cell_map,
-                       source=source)
+                       source=source, dominance=dominance)
 
 
 def load_spec(path: str | Path) -> ProblemSpec:

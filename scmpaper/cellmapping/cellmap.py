@@ -34,8 +34,9 @@ from .descent import BACKENDS, fliege_svaiter
 from .grid import SINK, CellGrid
 from .pareto import dominates
 
-#: The cell maps of :func:`scmpaper.cellmapping.scm.solve`.
-MAPS = ("descent", "dominance")
+#: The cell maps of :func:`scmpaper.cellmapping.scm.solve`; ``"none"`` is no map at all
+#: (every finite cell a fixed point), the baseline that shows what a map contributes.
+MAPS = ("descent", "dominance", "none")
 METRICS = ("cells", "physical")
 BOUNDARIES = ("project", "sink")
 STEP_RULES = ("centre", "trial")
@@ -325,6 +326,29 @@ def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndar
         keep = ~accept
         todo, u, x0 = todo[keep], u[keep], x0[keep]
         t /= 2
+
+
+def identity_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """No map at all: every cell with finite values is its own image, the others the sink.
+
+    Unravelled, every finite cell is a candidate, so the filter sees every centre of the
+    round: the pipeline without the cell map, to compare a map's candidates with.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        The grid of `cells`.
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+
+    Returns
+    -------
+    image : ndarray of int64, shape (n,)
+    """
+    cells, F = _check_set(grid, cells, F)
+    return np.where(np.all(np.isfinite(F), axis=1), cells, SINK)
 
 
 def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:

@@ -250,9 +250,18 @@ class CellGrid:
         Returns
         -------
         ndarray, shape (n, q)
-            ``lo + (m + 1/2) w`` for each cell's multi-index ``m``.
+            ``lo + (hi - lo) (2 m + 1) / (2 N)`` for each cell's multi-index ``m``.
+
+        Notes
+        -----
+        The fraction ``(2 m + 1) / (2 N)`` is one correctly rounded division of two exact
+        integers, so equal fractions give the same float: the centre of a cell and the
+        centre of the middle subcell of an odd subdivision of it are the same point to the
+        last bit, and so are their objective values (``lo + (m + 1/2) w`` differs in the
+        last bit a third of the time, and an objective refined to 1e-11 then differs too).
         """
-        return self.lo + (self.multi_index(cells) + 0.5) * self.widths
+        m = self.multi_index(cells)
+        return self.lo + (self.hi - self.lo) * ((2 * m + 1) / (2 * self.divisions))
 
     def locate(self, X: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray:
         """Flat index (n,) of the cell holding each point of X (n, q).

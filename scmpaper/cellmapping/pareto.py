@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["dominates", "nondominated", "pareto_front"]
+__all__ = ["KINDS", "dominates", "nondominated", "pareto_front"]
 
 # Number of rows of smallest rank sum used to pre-filter a large cloud: enough
 # to remove most of a random cloud, few enough that the filter costs O(64 k n).
@@ -166,22 +166,28 @@ def _earlier_dominated(
     return out
 
 
-def _prefilter(F: np.ndarray) -> np.ndarray:
+def _prefilter(F: np.ndarray, weak: bool) -> np.ndarray:
     """Mask of rows dominated by one of a few dozen rows of smallest rank sum.
 
-    Only a speed-up: each removed row really is dominated (Definition 1), so
-    the exact pass on the survivors gives the same front. The loop runs over
-    the few filter rows and the k columns; each step is vectorised over all n
+    Only a speed-up: each removed row really is dominated (strictly beaten in every
+    objective if `weak`), so the exact pass on the survivors gives the same front. The loop
+    runs over the few filter rows and the k columns; each step is vectorised over all n
     rows, which keeps memory traffic contiguous.
     """
     n, k = F.shape
     ranks = np.column_stack([_dense_ranks(F[:, j]) for j in range(k)])
     pick = np.argpartition(ranks.sum(axis=1), _PREFILTER_ROWS)[:_PREFILTER_ROWS]
     P = F[pick]
-    P = P[nondominated(P)]
+    P = P[nondominated(P, kind="weak" if weak else "pareto")]
     cols = [np.ascontiguousarray(F[:, j]) for j in range(k)]
     dominated = np.zeros(n, dtype=bool)
     for p in P:
+        if weak:
+            gt = cols[0] > p[0]
+            for j in range(1, k):
+                gt &= cols[j] > p[j]
+            dominated |= gt
+            continue
         ge = cols[0] >= p[0]
         eq = cols[0] == p[0]
         for j in range(1, k):
@@ -191,35 +197,50 @@ def _prefilter(F: np.ndarray) -> np.ndarray:
     return dominated
 
 
-def nondominated(F: np.ndarray) -> np.ndarray:
+KINDS = ("pareto", "weak")
+
+
+def nondominated(F: np.ndarray, kind: str = "pareto") -> np.ndarray:
     """Mask of the rows of `F` that no other row dominates (paper Definition 2).
 
     Parameters
     ----------
     F : array_like, shape (n, k)
         Objective values of n points (minimisation), k >= 1.
+    kind : {"pareto", "weak"}
+        ``"pareto"`` (default): Definition 1 (b), ``F[j]`` dominates ``F[i]`` if
+        ``F[j] <= F[i]`` componentwise and ``F[j] != F[i]``. ``"weak"``: a row is removed
+        only if another row is *strictly* better in every objective (``F[j] < F[i]``
+        componentwise); the rows kept are the weakly non-dominated ones, a superset of the
+        Pareto ones. A MATLAB test ``if F(w) <= F(v) & F(w) ~= F(v)`` of two vectors is
+        true only when every element is, so it is this weak filter.
 
     Returns
     -------
     ndarray of bool, shape (n,)
-        ``True`` for rows not dominated by any other row in the sense of
-        Definition 1 (b): ``F[j]`` dominates ``F[i]`` if ``F[j] <= F[i]``
-        componentwise and ``F[j] != F[i]``. Rows that are equal do not
-        dominate each other, so duplicates of a non-dominated row are all
-        kept. A row holding NaN or +-inf is treated as a failed evaluation:
-        it is never non-dominated and it dominates no other row.
+        ``True`` for rows not dominated by any other row in the chosen sense. Rows that
+        are equal do not dominate each other, so duplicates of a kept row are all kept. A
+        row holding NaN or +-inf is treated as a failed evaluation: it is never
+        non-dominated and it dominates no other row.
 
     Notes
     -----
     Exact, O(n log^(k-1) n) after an O(n k) pre-filter. On 2 cores, 10^6
     random points in three objectives take about 0.3 s, and 10^6 points that
     are all non-dominated (a sphere octant) about 3 s. See the module docstring.
+    The weak filter runs the same divide-and-conquer on two copies of the distinct rows,
+    sources with ranks ``2 r + 1`` and queries with ranks ``2 r``, so that ``<=`` between
+    them is ``<`` between the ranks: about twice the work of the Pareto filter.
 
     Examples
     --------
     >>> nondominated(np.array([[1.0, 2.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]))
     array([ True,  True, False,  True])
+    >>> nondominated(np.array([[1.0, 2.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]), kind="weak")
+    array([ True,  True,  True,  True])
     """
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}; got {kind!r}")
     F = _as_objectives(F)
     n = F.shape[0]
     mask = np.zeros(n, dtype=bool)
@@ -232,7 +253,7 @@ def nondominated(F: np.ndarray) -> np.ndarray:
         mask[valid] = G[:, 0] == G[:, 0].min()
         return mask
     if k >= 3 and G.shape[0] > 4 * _PREFILTER_ROWS:
-        alive = ~_prefilter(G)
+        alive = ~_prefilter(G, kind == "weak")
         valid, G = valid[alive], G[alive]
     # Lexicographic sort; duplicates become adjacent and share one representative.
     order = np.lexsort(G.T[::-1])
@@ -241,11 +262,35 @@ def nondominated(F: np.ndarray) -> np.ndarray:
     new[1:] = np.any(S[1:] != S[:-1], axis=1)
     rep = np.cumsum(new) - 1
     U = S[new]
-    R = np.column_stack([_dense_ranks(U[:, j]) for j in range(1, k)])
-    ones = np.ones(U.shape[0], dtype=bool)
-    dominated = _earlier_dominated(R, ones, ones, np.zeros(U.shape[0], dtype=np.int64))
+    m = U.shape[0]
+    if kind == "pareto":
+        R = np.column_stack([_dense_ranks(U[:, j]) for j in range(1, k)])
+        ones = np.ones(m, dtype=bool)
+        dominated = _earlier_dominated(R, ones, ones, np.zeros(m, dtype=np.int64))
+    else:
+        dominated = _strictly_dominated(U)
     mask[valid[order]] = ~dominated[rep]
     return mask
+
+
+def _strictly_dominated(U: np.ndarray) -> np.ndarray:
+    """Is each distinct row (sorted lexicographically) strictly beaten in every column?
+
+    Every row is a source (ranks ``2 r + 1``) and a query (ranks ``2 r``); in the order of
+    the first column's doubled ranks a source comes before a query exactly when its first
+    objective is strictly smaller, and ``source <= query`` in the other doubled ranks is
+    ``<`` in the ranks themselves.
+    """
+    m, k = U.shape
+    R = np.column_stack([_dense_ranks(U[:, j]) for j in range(k)])
+    key0 = np.concatenate([2 * R[:, 0] + 1, 2 * R[:, 0]])
+    rest = np.concatenate([2 * R[:, 1:] + 1, 2 * R[:, 1:]])
+    src = np.r_[np.ones(m, dtype=bool), np.zeros(m, dtype=bool)]
+    order = np.argsort(key0, kind="stable")
+    hit = _earlier_dominated(rest[order], src[order], ~src[order], np.zeros(2 * m, np.int64))
+    dominated = np.zeros(2 * m, dtype=bool)
+    dominated[order] = hit
+    return dominated[m:]
 
 
 def pareto_front(F: np.ndarray) -> np.ndarray:

@@ -31,7 +31,7 @@ from . import cellmap
 from .cellmap import check_map_options
 from .grid import SINK, CellGrid, as_rounds
 from .memory import as_budget, check_memory, round_bytes
-from .pareto import nondominated
+from .pareto import KINDS, nondominated
 from .unravel import Unravelled, unravel
 
 
@@ -333,6 +333,10 @@ def check_memory_plan(divisions: Sequence[int], refine: Sequence[Sequence[int]],
         Refinement rounds, each with one subdivision per axis.
     k : int
         Number of objectives.
+    dominance : {"pareto", "weak"}
+        The candidate filter (:func:`.pareto.nondominated`): ``"pareto"`` keeps the
+        non-dominated candidates (Definition 1), ``"weak"`` every candidate that no other one
+        beats strictly in every objective.
     max_memory : float, optional
         Budget in bytes (default :func:`.memory.default_max_memory`).
 
@@ -368,6 +372,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
           max_step: float = 1.0,
           metric: str = "cells",
           step_rule: str = "centre",
+          dominance: str = "pareto",
           max_memory: float | None = None) -> SCMResult:
     """Approximate the Pareto set of ``min fun(x)`` over a box with the simple cell mapping.
 
@@ -386,9 +391,10 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         Refinement rounds: each entry splits every kept cell into ``n_1 x ... x n_q``
         subcells (a scalar for every axis) and runs the method again on the subcells alone;
         ``[(7, 7, 7)]`` is one round. Default: the problem's rounds, or none for a function.
-    cell_map : {"descent", "dominance"}
-        The descent map (12) with the Fliege-Svaiter direction (13)-(14), or the gradient-free
-        dominance map; see :mod:`.cellmap`.
+    cell_map : {"descent", "dominance", "none"}
+        The descent map (12) with the Fliege-Svaiter direction (13)-(14), the gradient-free
+        dominance map, or no map at all (every finite centre of a round goes to the filter:
+        the baseline that shows what a map contributes); see :mod:`.cellmap`.
     descent_backend : {"fast", "cvxpy"}
         Solver of (14).
     add_neighbours : bool
@@ -406,6 +412,10 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         The default ``step_rule="centre"`` evaluates nothing but cell centres;
         ``"trial"`` (the group's rule) also evaluates ``fun`` at the trial points, counted
         in ``n_evaluations`` but not cached.
+    dominance : {"pareto", "weak"}
+        The candidate filter (:func:`.pareto.nondominated`): ``"pareto"`` keeps the
+        non-dominated candidates (Definition 1), ``"weak"`` every candidate that no other one
+        beats strictly in every objective.
     max_memory : float, optional
         Memory budget of a round in bytes (default: 60 % of the machine's memory,
         :func:`.memory.default_max_memory`; ``float("inf")`` switches the check off). Each
@@ -448,6 +458,8 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     chunk_size = _check_executor(chunk_size, executor)
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
+    if dominance not in KINDS:
+        raise ValueError(f"dominance must be one of {KINDS}; got {dominance!r}")
     budget = as_budget(max_memory)
     finest_py = [int(d) * math.prod(int(f[j]) for f in factors)
                  for j, d in enumerate(grid.divisions)]
@@ -483,11 +495,13 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
                 step_rule=step_rule,
                 values_outside=lambda c, g=grid, d=desc: _values(g, c, cache, evaluate, d),
                 evaluate_points=lambda X, d=desc: evaluate(X, d + " (trial points)"))
-        else:
+        elif cell_map == "dominance":
             image = cellmap.dominance_map(grid, cells, F)
+        else:
+            image = cellmap.identity_map(grid, cells, F)
         un = unravel(_local_map(cells, image, grid.n_cells), sink=cells.size)
         cand = np.flatnonzero(un.periodic[:-1])
-        kept_pos = cand[nondominated(F[cand])]
+        kept_pos = cand[nondominated(F[cand], kind=dominance)]
         kept, F_kept = cells[kept_pos], F[kept_pos]
         if add_neighbours and kept.size:
             check_memory(8 * kept.size * 3**grid.q, budget, f"the neighbours of the "
@@ -496,7 +510,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
             nb = np.setdiff1d(nb[nb != SINK], kept, assume_unique=True)
             both = np.concatenate([kept, nb])
             F_both = np.concatenate([F_kept, _values(grid, nb, cache, evaluate, desc)])
-            nd = nondominated(F_both)
+            nd = nondominated(F_both, kind=dominance)
             order = np.argsort(both[nd])
             kept, F_kept = both[nd][order], F_both[nd][order]
         rounds.append(RoundInfo(tuple(grid.divisions.tolist()), int(cells.size), int(cand.size),

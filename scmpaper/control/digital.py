@@ -29,6 +29,8 @@ import numpy as np
 import scipy.linalg
 
 from .._checks import positive
+from .overshoot import apply as apply_overshoot
+from .overshoot import check as check_overshoot
 
 #: Relative tolerance for ``tau / dt`` to count as a whole number of samples.
 DELAY_RTOL = 1e-9
@@ -317,7 +319,8 @@ def _stable(A: np.ndarray, P: np.ndarray, L: int, tol: float) -> np.ndarray:
 def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, *, dt: float, n_steps: int,
                     reference: float = 1.0, settle_tol: float = SETTLE_TOL,
                     settle_fraction: float = SETTLE_FRACTION,
-                    stability_tol: float = STABILITY_TOL) -> np.ndarray:
+                    stability_tol: float = STABILITY_TOL,
+                    overshoot: str = "clipped") -> np.ndarray:
     """Objectives ``[t_p, M_p, e_IAE]`` (15)-(16) of the sampled step responses of a batch.
 
     The loops are driven by the step ``r(k) = reference`` from rest, so the
@@ -330,7 +333,8 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, *, dt: float, n
       that a response settled to round-off does not let rounding choose t_p.
       For a negative reference, the largest ``y / r``.
     * ``M_p = max(0, (max_k y(k) - r) / r)``: overshoot as a fraction (the paper
-      prints percent); for a negative reference, ``max(0, max_k y(k) / r - 1)``.
+      prints percent); for a negative reference, ``max(0, max_k y(k) / r - 1)``. With
+      ``overshoot="signed"`` the clip at 0 is left out (:mod:`scmpaper.control.overshoot`).
     * ``e_IAE``: the trapezoid rule over the samples,
       ``dt * (sum_k |r - y(k)| - (|r - y(0)| + |r - y(n_steps)|) / 2)``. The
       output of a ZOH-driven plant is continuous (not piecewise constant)
@@ -356,6 +360,8 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, *, dt: float, n
         The "settled" criterion above (defaults 0.02 and 0.1).
     stability_tol : float
         Margin of the stability test.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p, see :mod:`scmpaper.control.overshoot`.
 
     Returns
     -------
@@ -379,6 +385,7 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, *, dt: float, n
     if settle_fraction > 1:
         raise ValueError(f"settle_fraction must be in (0, 1]; got {settle_fraction!r}")
     stability_tol = positive(stability_tol, "stability_tol", allow_zero=True)
+    check_overshoot(overshoot)
     n = A.shape[0]
     F = np.full((n, 3), np.inf)
     # blocks keep the working set in cache: fresh multi-megabyte temporaries
@@ -387,6 +394,7 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, *, dt: float, n
         j = min(n, i + BLOCK)
         F[i:j] = _block_objectives(A[i:j], B[i:j], C[i:j], dt, n_steps, settle_tol,
                                    settle_fraction, stability_tol)
+    F[:, 1] = apply_overshoot(F[:, 1], overshoot)
     F[:, 2] *= abs(r)
     return F
 
@@ -411,7 +419,7 @@ def _block_objectives(A, B, C, dt, n_steps, settle_tol, settle_fraction,
     # settled to round-off) must not let rounding pick t_p
     k_peak = np.argmax(out >= (peak - PEAK_TOL)[:, None], axis=1)
     F[ok, 0] = dt * k_peak
-    F[ok, 1] = np.maximum(0.0, peak - 1.0)
+    F[ok, 1] = peak - 1.0  # signed overshoot
     F[ok, 2] = dt * (err.sum(axis=1) - 0.5 * (err[:, 0] + err[:, -1]))
     return F
 

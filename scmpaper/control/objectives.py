@@ -94,7 +94,8 @@ class Objective:
 
 REGISTRY: dict[str, Objective] = {o.name: o for o in (
     Objective("t_p", "time", "s", "peak time: time of the largest output (15)"),
-    Objective("M_p", "time", "", "overshoot max(0, (max y - r) / r), a fraction (15)"),
+    Objective("M_p", "time", "", "overshoot max(0, (max y - r) / r), a fraction (15); "
+              "(max y - r) / r with overshoot='signed'"),
     Objective("e_IAE", "time", "s", "integrated absolute error int |r - y| dt (16)"),
     Objective("ISE", "time", "s", "integrated squared error int (r - y)^2 dt"),
     Objective("ITAE", "time", "s^2", "integrated time-weighted absolute error int t |r - y| dt"),
@@ -267,7 +268,8 @@ def assemble(n: int, names: Sequence[str], parts: dict[str, np.ndarray]) -> np.n
 
 
 def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
-                               n_samples: int = 2001) -> dict[str, np.ndarray]:
+                               n_samples: int = 2001,
+                               overshoot: str = "clipped") -> dict[str, np.ndarray]:
     """Time-domain objectives of a batch of continuous closed loops, by name.
 
     t_p, M_p and e_IAE are exact (:func:`scmpaper.control.continuous.step_objectives`); the
@@ -289,6 +291,8 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
         Horizon (s) of the step response.
     n_samples : int
         Uniform samples of ``[0, t_final]`` for the sampled objectives.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`).
 
     Returns
     -------
@@ -298,7 +302,8 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
     n = loops.A.shape[0]
     out: dict[str, np.ndarray] = {}
     if exact:
-        F = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=t_final)
+        F = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=t_final,
+                                       overshoot=overshoot)
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
         lam = continuous.eigenvalues(loops.A)
@@ -322,7 +327,7 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
 
 
 def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
-                             n_steps: int) -> dict[str, np.ndarray]:
+                             n_steps: int, overshoot: str = "clipped") -> dict[str, np.ndarray]:
     """Time-domain objectives of a batch of digital closed loops, by name.
 
     t_p, M_p and e_IAE are those of :func:`scmpaper.control.digital.step_objectives`; the
@@ -341,6 +346,8 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
         Sample time (s).
     n_steps : int
         Horizon in samples: the response is taken at ``t = k dt``, k = 0..n_steps.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`).
 
     Returns
     -------
@@ -350,7 +357,8 @@ def discrete_time_objectives(loops, names: Sequence[str], *, dt: float,
     n = loops.A.shape[0]
     out: dict[str, np.ndarray] = {}
     if exact:
-        F = digital.step_objectives(loops.A, loops.B, loops.C, dt=dt, n_steps=n_steps)
+        F = digital.step_objectives(loops.A, loops.B, loops.C, dt=dt, n_steps=n_steps,
+                                    overshoot=overshoot)
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
         vals = np.full((n, len(sampled)), np.inf)

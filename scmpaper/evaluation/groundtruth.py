@@ -104,12 +104,37 @@ def brute_force(fun: Callable[[np.ndarray], np.ndarray], bounds: np.ndarray,
             cells = np.arange(lo, min(lo + chunk_size, grid.n_cells), dtype=np.int64)
             F[cells] = as_objective_values(fun(grid.centres(cells)), cells.size, k)
             bar.update(cells.size)
+    return from_values(grid, F, time.perf_counter() - start)
+
+
+def from_values(grid: CellGrid, F: np.ndarray, seconds: float = 0.0,
+                kind: str = "pareto") -> GroundTruth:
+    """The ground truth of a grid whose every centre has been evaluated already.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        The grid.
+    F : ndarray, shape (n_cells, k)
+        Objective values of every centre in flat-index order (NaN: a failed evaluation).
+    seconds : float
+        Wall time the values took, reported as the ground truth's.
+    kind : {"pareto", "weak"}
+        The non-dominance filter (:func:`scmpaper.cellmapping.pareto.nondominated`).
+
+    Returns
+    -------
+    GroundTruth
+    """
+    F = np.asarray(F, dtype=float)
+    if F.ndim != 2 or F.shape[0] != grid.n_cells:
+        raise ValueError(f"F must have one row per cell of the grid ({grid.n_cells}); "
+                         f"got shape {F.shape}")
     n_nan = int(np.count_nonzero(np.any(np.isnan(F), axis=1)))
-    F[np.isnan(F)] = np.inf
-    keep = np.flatnonzero(nondominated(F))
+    F = np.where(np.isnan(F), np.inf, F)
+    keep = np.flatnonzero(nondominated(F, kind=kind))
     n_inf = int(np.count_nonzero(~np.all(np.isfinite(F), axis=1)))
-    return GroundTruth(grid, keep, F[keep], grid.n_cells, n_inf,
-                       time.perf_counter() - start, n_nan)
+    return GroundTruth(grid, keep, F[keep], grid.n_cells, n_inf, seconds, n_nan)
 
 
 def compare(cells: np.ndarray, front: np.ndarray, truth: GroundTruth) -> dict[str, float]:

@@ -5,10 +5,15 @@ search algorithms". These functions take a Pareto set apart: which faces of the 
 it lies on (:func:`box_faces`), on how many lattice levels (:func:`lattice_levels`), which
 local maximum of each step response is its largest value (:func:`peak_order`), designs on
 neighbouring strands (:func:`strand_examples`) and the damping of the dominant closed-loop
-pair (:func:`pole_angles`, the paper's Fig. 7). Notebook 03 tells the story with them.
+pair (:func:`pole_angles`, the paper's Fig. 7). And the direct test of the explanation: off
+the lattice (:func:`off_lattice_sample`) the strands must vanish, measured by the share of
+a front's designs that sit on the grid's lattice lines (:func:`lattice_share`). Notebook 03
+tells the story with them.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -166,3 +171,69 @@ def pole_angles(poles: np.ndarray) -> np.ndarray:
     pair = upper[np.arange(len(poles)), j]
     ok = ~np.isnan(pair)
     return np.degrees(np.arctan2(pair[ok].imag, -pair[ok].real))
+
+
+def off_lattice_sample(problem: Problem, n: int, faces: Sequence[tuple[int, str]], *,
+                       face_share: float = 0.5, within: float = 0.02,
+                       seed: int = 0) -> np.ndarray:
+    """Designs drawn at random off any lattice: uniform in the box, and near chosen faces.
+
+    Parameters
+    ----------
+    problem : Problem
+        Gives the box.
+    n : int
+        Designs to draw.
+    faces : sequence of (axis, "lo" | "hi")
+        Faces of the box near which a share of the designs is drawn (the faces the Pareto
+        set lies on, e.g. ``[(0, "hi"), (2, "hi")]`` for ``k_p = 50`` and ``k_d = 2``).
+    face_share : float
+        Share of the designs drawn near the faces, split evenly between them; the others
+        are uniform in the box.
+    within : float
+        "Near" a face: within this fraction of the box's extent of it (the coordinate
+        uniform there, the others uniform in the box).
+    seed : int
+        Seed of the generator.
+
+    Returns
+    -------
+    ndarray, shape (n, q)
+    """
+    rng = np.random.default_rng(seed)
+    lo, hi = problem.bounds[:, 0], problem.bounds[:, 1]
+    X = lo + (hi - lo) * rng.random((n, problem.n_var))
+    n_face = int(round(face_share * n)) if faces else 0
+    for i, (axis, side) in enumerate(faces):
+        rows = np.arange(i * n_face // len(faces), (i + 1) * n_face // len(faces))
+        depth = within * (hi[axis] - lo[axis]) * rng.random(rows.size)
+        X[rows, axis] = hi[axis] - depth if side == "hi" else lo[axis] + depth
+    return X
+
+
+def lattice_share(values: np.ndarray, grid_lo: float, width: float, tol: float = 0.05) -> float:
+    """Share of `values` that lie on lattice lines ``grid_lo + (m + 1/2) width``.
+
+    A value is on a line when it is within ``tol`` cell widths of it; at random a share of
+    ``2 tol`` would be, so a share near 1 means the values sit on the lattice (strands) and
+    a share near ``2 tol`` that they do not.
+
+    Parameters
+    ----------
+    values : ndarray, shape (m,)
+        One coordinate of a set of designs.
+    grid_lo : float
+        Lower bound of the grid on that axis.
+    width : float
+        Cell width on that axis.
+    tol : float
+        Half-width of a line, in cell widths.
+
+    Returns
+    -------
+    float
+    """
+    if values.size == 0:
+        return float("nan")
+    u = (np.asarray(values, dtype=float) - grid_lo) / width - 0.5
+    return float(np.mean(np.abs(u - np.round(u)) <= tol))

@@ -8,7 +8,9 @@
 * :func:`format_faces`, :func:`format_lattice_levels`, :func:`format_strands`,
   :func:`format_pole_angles`, :func:`format_fig8_cells`: the Sect. 4.2 analyses of
   :mod:`scmpaper.paper.fine_structure` and :mod:`scmpaper.paper.reproduce`;
-* :func:`format_quality`: methods against a reference front (notebook 04 and the benchmark).
+* :func:`format_quality`: methods against a reference front (notebook 04 and the benchmark);
+* :func:`format_counts`, :func:`format_map_rounds`: where the paper's Pareto counts may come
+  from, and what the cell map contributes (:mod:`scmpaper.paper.counts`).
 
 Timings are never part of these tables: they vary from run to run.
 """
@@ -26,6 +28,7 @@ from ..evaluation import campaign
 from ..evaluation.groundtruth import GroundTruth
 from ..evaluation.quality import ReferenceFront
 from ..problems import LQRDelayProblem, PIDProblem
+from .counts import Count
 from .fine_structure import pole_angles
 from .printed import SECT41, SECT42
 from .reproduce import Run, fig8_cells, smallest
@@ -235,8 +238,8 @@ def table_sect41(run: Run) -> list[Row]:
     k_best = p.gains(x_best[None])[0, :2]
     return [
         ("Pareto cells", ref["pareto_cells"], run.result.pareto_set.shape[0],
-         "brute force over the 6,000 centres finds the same count: the paper's 1,198 are not "
-         "all non-dominated"),
+         "brute force over the 6,000 centres finds the same count; a weak filter comes "
+         "near (see 'Where the paper's 1,198 may come from')"),
         ("Fig. 4 k_x from its weights", ref["fig4_k_x"], k4, "same model (NOTES.md)"),
         ("Fig. 4 t_p [s]", ref["fig4_t_p"], f4[0], ""),
         ("Fig. 4 M_p [%]", ref["fig4_M_p_percent"], 100 * f4[1], "paper's M_p is in percent"),
@@ -270,8 +273,8 @@ def table_sect42(run: Run) -> list[Row]:
     dominated = bool(np.any(dominates(run.result.pareto_front, f8)))
     return [
         ("Pareto cells", ref["pareto_cells"], run.result.pareto_set.shape[0],
-         "brute force on the final grid finds more still; the paper's step rule and "
-         "filter are not fully specified (the trial rule finds fewer)"),
+         "a weak filter with signed M_p on a 3x3x3 split comes near (see 'Where the "
+         "paper's 5,961 cells may come from')"),
         ("Fig. 8 t_p [s]", ref["fig8_t_p"], f8[0], "exact peak of the closed-form response"),
         ("Fig. 8 M_p", ref["fig8_M_p"], f8[1], "peak stays below the reference"),
         ("Fig. 8 e_IAE", ref["fig8_e_IAE"], f8[2],
@@ -555,3 +558,55 @@ def quality_rows(reference: ReferenceFront, scm_results: Mapping[str, SCMResult]
                                s.n_evaluations, s.n_points, s.hv, s.igd, *iqr,
                                seconds=s.seconds))
     return rows
+
+
+# ------------------------------------------------------------ where the counts come from
+
+def format_counts(counts: Sequence[Count], paper_count: int) -> str:
+    """Pareto cell counts by filter, overshoot, refinement and map, beside the paper's.
+
+    Parameters
+    ----------
+    counts : sequence of Count
+        From :func:`scmpaper.paper.counts.count_table`.
+    paper_count : int
+        The count the paper reports.
+
+    Returns
+    -------
+    str
+        One row per combination: the SCM count and the brute-force count of the same grid,
+        each with its difference from the paper in percent.
+    """
+    lines = [f"{'filter':7} {'overshoot':9} {'grid':>14} {'SCM run':>16} {'SCM':>7} "
+             f"{'vs paper':>9} {'brute force':>11} {'vs paper':>9}"]
+    for c in counts:
+        refine = "first grid" if c.refine is None else "x".join(map(str, c.refine)) + " split"
+        run = f"{c.cell_map}/{c.step_rule}"
+        lines.append(f"{c.dominance:7} {c.overshoot:9} {refine:>14} {run:>16} {c.scm:>7} "
+                     f"{100 * (c.scm / paper_count - 1):>+8.1f}% {c.brute_force:>11} "
+                     f"{100 * (c.brute_force / paper_count - 1):>+8.1f}%")
+    lines.append(f"paper: {paper_count:,} Pareto cells")
+    return "\n".join(lines)
+
+
+def format_map_rounds(runs: Mapping[str, Run]) -> str:
+    """What the cell map contributes, round by round: cells in, cells no step leaves, kept.
+
+    Parameters
+    ----------
+    runs : mapping of str to Run
+        SCM runs of one problem with the same refinement, by name (e.g. the descent map,
+        the authors' trial rule, and no map at all).
+
+    Returns
+    -------
+    str
+    """
+    lines = [f"{'run':18} {'round':>5} {'cells in':>9} {'no step leaves':>14} {'kept':>7} "
+             f"{'evaluations':>11}"]
+    for name, run in runs.items():
+        for i, r in enumerate(run.result.rounds):
+            lines.append(f"{name if i == 0 else '':18} {i:>5} {r.n_cells:>9} "
+                         f"{r.n_candidates:>14} {r.n_pareto:>7} {r.n_evaluations:>11}")
+    return "\n".join(lines)

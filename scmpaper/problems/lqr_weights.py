@@ -17,6 +17,7 @@ from .._checks import as_designs, positive
 from ..control import continuous, digital, lqr
 from ..control import objectives as obj
 from ..control.controllers import ClosedLoop
+from ..control.overshoot import check as check_overshoot
 from ..control.plants import DelayedPlant, foptd
 from ..paper.printed import SECT41
 from .base import LoopFrequency, Problem, StepResponse
@@ -44,6 +45,8 @@ class LQRDelayProblem(Problem):
         Sample time (s); tau must be a whole number of samples.
     t_final : float
         Horizon of the sampled step response (s), a whole number of samples.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`).
     n_delay : int
         The delay in samples, N = tau / dt.
     n_steps : int
@@ -56,6 +59,7 @@ class LQRDelayProblem(Problem):
     plant: DelayedPlant | None = None
     dt: float = 0.05
     t_final: float = 5.0
+    overshoot: str = "clipped"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -66,6 +70,7 @@ class LQRDelayProblem(Problem):
             raise ValueError(f"bounds must have {s + 1} rows (one Q weight per plant state "
                              f"and R); got {self.n_var}")
         self.dt = positive(self.dt, "dt")
+        check_overshoot(self.overshoot)
         self.t_final = positive(self.t_final, "t_final")
         self.n_delay = digital.delay_samples(self.plant.tau, self.dt)
         ratio = self.t_final / self.dt
@@ -131,7 +136,8 @@ class LQRDelayProblem(Problem):
 
     def _time_objectives(self, loops: ClosedLoop, names: tuple[str, ...]
                          ) -> dict[str, np.ndarray]:
-        return obj.discrete_time_objectives(loops, names, dt=self.dt, n_steps=self.n_steps)
+        return obj.discrete_time_objectives(loops, names, dt=self.dt, n_steps=self.n_steps,
+                                            overshoot=self.overshoot)
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
         K = -loops.Cu
@@ -199,7 +205,8 @@ class LQRDelayProblem(Problem):
 
 def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT41["tau"],
               dt: float = SECT41["dt"], t_final: float = 5.0, *,
-              objectives: tuple[str, ...] = obj.DEFAULT) -> LQRDelayProblem:
+              objectives: tuple[str, ...] = obj.DEFAULT,
+              overshoot: str = "clipped") -> LQRDelayProblem:
     """The LQR-weight MOP of Sect. 4.1: FOPTD plant (17)-(18), box (22), grid 20 x 30 x 10.
 
     Parameters
@@ -214,6 +221,8 @@ def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT4
         settle within about 2 s, and 5 s is used here.
     objectives : tuple of str
         Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`): the clip at 0 by default.
 
     Returns
     -------
@@ -235,6 +244,7 @@ def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT4
         plant=foptd(K, T, tau),
         dt=dt,
         t_final=t_final,
+        overshoot=overshoot,
     )
 
 

@@ -28,6 +28,7 @@ from ..control.controllers import (
     siso_matrices,
 )
 from ..control.delay import cta_input_delay_matrices
+from ..control.overshoot import check as check_overshoot
 from ..control.plants import oscillator
 from ..paper.printed import SECT42
 from .base import LoopFrequency, Problem, StepResponse
@@ -84,6 +85,8 @@ class PIDProblem(Problem):
         u_max), see :mod:`scmpaper.control.objectives`.
     frequencies : tuple (w_lo, w_hi, per_decade), optional
         Frequency grid of the margins; default from the plant's poles and zeros.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`).
     """
 
     plant: control.StateSpace | control.TransferFunction | None = None
@@ -95,10 +98,12 @@ class PIDProblem(Problem):
     cta_scheme: str = "chebyshev"
     n_samples: int = 2001
     frequencies: tuple[float, float, int] | None = None
+    overshoot: str = "clipped"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         check_structure(self.controller)
+        check_overshoot(self.overshoot)
         names = STRUCTURES[self.controller][0]
         if self.n_var != len(names):
             raise ValueError(f"bounds must have {len(names)} rows {list(names)} for controller "
@@ -210,7 +215,8 @@ class PIDProblem(Problem):
     def _time_objectives(self, loops: ClosedLoop, names: tuple[str, ...]
                          ) -> dict[str, np.ndarray]:
         return obj.continuous_time_objectives(loops, names, t_final=self.t_final,
-                                              n_samples=self.n_samples)
+                                              n_samples=self.n_samples,
+                                              overshoot=self.overshoot)
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
         lam = continuous.eigenvalues(loops.A)
@@ -350,7 +356,8 @@ def pid_problem(plant: control.StateSpace | control.TransferFunction,
 
 def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zeta"],
                    t_final: float = SECT42["t_final"], *,
-                   objectives: tuple[str, ...] = obj.DEFAULT) -> PIDProblem:
+                   objectives: tuple[str, ...] = obj.DEFAULT,
+                   overshoot: str = "clipped") -> PIDProblem:
     """The PID-gain MOP of Sect. 4.2: oscillator (23), law (24), box (25), grid 30 x 18 x 8.
 
     Parameters
@@ -362,6 +369,8 @@ def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zet
         Horizon ``T_ss`` (s); the paper's 20 s by default.
     objectives : tuple of str
         Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`): the clip at 0 by default.
 
     Returns
     -------
@@ -379,7 +388,8 @@ def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zet
     return pid_problem(
         oscillator(omega_n, zeta), np.array(SECT42["bounds"]), SECT42["divisions"],
         controller="pid", objectives=objectives, refine=(SECT42["refine"],),
-        t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)")
+        t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)",
+        overshoot=overshoot)
 
 
 __all__ = ["PIDProblem", "pid_oscillator", "pid_problem"]

@@ -35,6 +35,8 @@ import numpy as np
 import scipy.linalg
 
 from ..._checks import positive
+from ..overshoot import apply as apply_overshoot
+from ..overshoot import check as check_overshoot
 from .modal import as_batch, as_reference, modal_decomposition, stable_poles
 from .response import _augmented
 
@@ -370,7 +372,7 @@ def _modal_objectives(lam, g, D, T, r) -> np.ndarray:
         starts, lengths, counts = _modal_grid(lq, cq, T, r)
         tp[rows], ymax[rows], iae[rows] = _objectives(
             _ModalEval(lq, cq, yss[rows]), starts, lengths, counts, T, r)
-    out = np.column_stack([tp, np.maximum(0.0, (ymax - r) / r), iae])
+    out = np.column_stack([tp, (ymax - r) / r, iae])  # signed overshoot
     out[settle > SETTLE_FRACTION * abs(r)] = np.inf
     return out
 
@@ -391,13 +393,14 @@ def _expm_objectives(A, B, C, D, lam, T, r) -> np.ndarray:
     rows = np.repeat(np.arange(A.shape[0]), m)
     yt = ev.y_dy(rows, np.clip(tt.ravel(), 0.0, T))[0].reshape(-1, m)
     settle = np.max(np.abs(yt - yss[:, None]), axis=1)
-    out = np.column_stack([tp, np.maximum(0.0, (ymax - r) / r), iae])
+    out = np.column_stack([tp, (ymax - r) / r, iae])  # signed overshoot
     out[settle > SETTLE_FRACTION * abs(r)] = np.inf
     return out
 
 
 def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, *,
-                    t_final: float, reference: float = 1.0) -> np.ndarray:
+                    t_final: float, reference: float = 1.0,
+                    overshoot: str = "clipped") -> np.ndarray:
     """Exact ``[t_p, M_p, e_IAE]`` of the step responses of a batch of continuous LTI loops.
 
     The loops ``w' = A w + B r``, ``y = C w + D r`` start from rest and see the step
@@ -406,7 +409,8 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     * ``t_p`` is the time of the largest value of y (the global maximum, not the
       first peak; the convention of python-control's ``step_info`` and MATLAB's
       ``stepinfo``). It may be ``t_final`` for a response that creeps up.
-    * ``M_p = max(0, (max y - r) / r)``, the overshoot as a fraction (not percent).
+    * ``M_p = max(0, (max y - r) / r)``, the overshoot as a fraction (not percent);
+      ``(max y - r) / r`` with ``overshoot="signed"`` (:mod:`scmpaper.control.overshoot`).
     * ``e_IAE = int_0^t_final |r - y(t)| dt``, eq. (16).
 
     All three are exact up to round-off and a root tolerance of ``1e-12 t_final``:
@@ -453,6 +457,8 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     reference : float, optional
         Step height r, finite and non-zero (default 1). By linearity, t_p and M_p are
         those of ``y / r`` (independent of r) and e_IAE scales with ``|r|``.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p, see :mod:`scmpaper.control.overshoot`.
 
     Returns
     -------
@@ -466,6 +472,7 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     A, B, C, D = as_batch(A, B, C, D)
     T = positive(t_final, "t_final")
     r = as_reference(reference)
+    check_overshoot(overshoot)
     n = A.shape[0]
     if n == 0:
         return np.empty((0, 3))
@@ -481,6 +488,7 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
             out = np.concatenate(list(pool.map(run, blocks)))
     else:
         out = np.concatenate([run(b) for b in blocks])
+    out[:, 1] = apply_overshoot(out[:, 1], overshoot)
     out[:, 2] *= abs(r)
     return out
 
