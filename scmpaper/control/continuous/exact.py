@@ -35,7 +35,7 @@ import numpy as np
 import scipy.linalg
 
 from ..._checks import positive
-from .modal import as_batch, as_reference, modal_decomposition, stable_poles
+from .modal import _STAB_TOL, as_batch, as_reference, modal_decomposition, stable_poles
 from .response import _augmented
 
 # A mode is dropped from the grid-step rule once |c| max(1, |lambda|) exp(Re lambda t)
@@ -54,9 +54,15 @@ _N_TAIL = 1
 _MAX_POINTS = 2**20
 # Grid points handled at once (memory bound, not a per-design loop).
 _CHUNK_POINTS = 2**20
+# |y(t_final) - r| below this many ulps of r is no sign of the error (see _grid_objectives).
+_NOISE_END = 16 * np.finfo(float).eps
 # Not settled: amplitude of the transient at t_final above this fraction of |r|.
 SETTLE_FRACTION = 0.5
 _MAX_ITER = 100
+# The compiled kernel hands rows with an eigenvector condition number above this to the
+# numpy path (which itself switches to the matrix exponential at modal._COND_MAX = 1e6):
+# the margin keeps the kernel away from the rows where the two could decide differently.
+_COND_COMPILED = 1e5
 # step_objectives splits large batches into blocks of _BLOCK designs and runs them on
 # THREADS threads (numpy and LAPACK release the GIL); set THREADS = 1 to disable.
 THREADS = min(4, os.cpu_count() or 1)
@@ -290,9 +296,16 @@ def _grid_objectives(ev, row: np.ndarray, t: np.ndarray, k: int, T: float, r: fl
     win = ypk >= best_y[row[pk]]
     best_t[row[pk][win]] = tpk[win]
 
-    # e_IAE: integrate r - y exactly between consecutive zero crossings
+    # e_IAE: integrate r - y exactly between consecutive zero crossings. Once every mode
+    # has died, y(T) - r is rounding noise: within _NOISE_END ulps of r its sign is taken
+    # to be the previous point's, so that noise cannot open a crossing on the tail.
     e = y - r
-    cr = np.flatnonzero(same & ((e[:-1] > 0) != (e[1:] > 0)))
+    pos = e > 0
+    ends = np.r_[starts[1:] - 1, y.size - 1]
+    quiet = (np.abs(e[ends]) <= _NOISE_END * np.maximum(abs(r), np.abs(y[ends])))
+    quiet &= ends > starts
+    pos[ends[quiet]] = pos[ends[quiet] - 1]
+    cr = np.flatnonzero(same & (pos[:-1] != pos[1:]))
     crow = row[cr]
 
     def error(i, x):
@@ -347,7 +360,7 @@ class _Shifted:
 
 
 def _modal_objectives(lam, g, D, T, r) -> np.ndarray:
-    """Objectives of stable rows with a trusted modal form, (k, 3)."""
+    """``[t_p, max y, e_IAE]`` of stable rows with a trusted modal form, (k, 3)."""
     c = r * g / lam
     yss = r * D - c.sum(axis=1).real
     # one mode per conjugate pair, with twice its coefficient; y is the real part
@@ -370,13 +383,13 @@ def _modal_objectives(lam, g, D, T, r) -> np.ndarray:
         starts, lengths, counts = _modal_grid(lq, cq, T, r)
         tp[rows], ymax[rows], iae[rows] = _objectives(
             _ModalEval(lq, cq, yss[rows]), starts, lengths, counts, T, r)
-    out = np.column_stack([tp, np.maximum(0.0, (ymax - r) / r), iae])
+    out = np.column_stack([tp, ymax, iae])
     out[settle > SETTLE_FRACTION * abs(r)] = np.inf
     return out
 
 
 def _expm_objectives(A, B, C, D, lam, T, r) -> np.ndarray:
-    """Objectives of stable rows without a trusted modal form (slow path), (k, 3)."""
+    """``[t_p, max y, e_IAE]`` of stable rows without a trusted modal form (slow path)."""
     ev = _ExpmEval(A, B, C, D, r)
     starts, lengths, counts = _uniform_grid(lam, T)
     tp, ymax, iae = _objectives(ev, starts, lengths, counts, T, r)
@@ -391,13 +404,33 @@ def _expm_objectives(A, B, C, D, lam, T, r) -> np.ndarray:
     rows = np.repeat(np.arange(A.shape[0]), m)
     yt = ev.y_dy(rows, np.clip(tt.ravel(), 0.0, T))[0].reshape(-1, m)
     settle = np.max(np.abs(yt - yss[:, None]), axis=1)
-    out = np.column_stack([tp, np.maximum(0.0, (ymax - r) / r), iae])
+    out = np.column_stack([tp, ymax, iae])
     out[settle > SETTLE_FRACTION * abs(r)] = np.inf
     return out
 
 
+def overshoot(peak: np.ndarray) -> np.ndarray:
+    """The overshoot ``M_p = max(0, (max y - r) / r)`` of unit-step peaks ``max y / r``.
+
+    The one place where the overshoot rule is applied, for both backends (the kernels
+    and the numpy path return the peak value).
+
+    Parameters
+    ----------
+    peak : ndarray
+        Largest value of ``y / r`` on the horizon (+inf for an infeasible design).
+
+    Returns
+    -------
+    ndarray
+        Same shape; +inf stays +inf.
+    """
+    return np.maximum(0.0, peak - 1.0)
+
+
 def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, *,
-                    t_final: float, reference: float = 1.0) -> np.ndarray:
+                    t_final: float, reference: float = 1.0,
+                    backend: str | None = None) -> np.ndarray:
     """Exact ``[t_p, M_p, e_IAE]`` of the step responses of a batch of continuous LTI loops.
 
     The loops ``w' = A w + B r``, ``y = C w + D r`` start from rest and see the step
@@ -436,20 +469,35 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
 
     Rows with a nearly defective ``A`` (eigenvector condition number above 1e6) are
     evaluated from the matrix exponential of an augmented matrix instead of the modal
-    form: exact too, but much slower. Large batches run in blocks of 8192 rows on
-    ``THREADS`` threads (module attribute; numpy releases the GIL in its loops).
+    form: exact too, but much slower.
+
+    Two implementations (``backend``): ``"numpy"`` runs the batched array code of this
+    module, in blocks of 8192 rows on ``THREADS`` threads (module attribute; numpy
+    releases the GIL in its loops); ``"compiled"`` (the default) runs the numba kernel
+    :mod:`scmpaper.control.kernels.continuous` (loops of up to ``S_MAX = 6`` states; larger
+    ones use the numpy path) on :func:`scmpaper.control.kernels.threads` threads. The
+    kernel follows the same steps on the same grid and agrees with the numpy path to
+    rounding (about 1e-12 relative; the tests check 1e-9); rows it cannot trust --
+    eigenvector condition number above 1e5 -- are handed to the numpy path.
 
     Parameters
     ----------
     A : ndarray, shape (n, s, s)
+        Closed-loop state matrices.
     B : ndarray, shape (n, s)
+        Reference input columns.
     C : ndarray, shape (n, s)
+        Output rows.
     D : ndarray, shape (n,)
+        Feedthrough of the reference.
     t_final : float
         End of the horizon, ``> 0`` (paper: ``T_ss = 20`` s for Sect. 4.2).
     reference : float, optional
         Step height r, finite and non-zero (default 1). By linearity, t_p and M_p are
         those of ``y / r`` (independent of r) and e_IAE scales with ``|r|``.
+    backend : {"numpy", "compiled"}, optional
+        Implementation; None (default) means
+        :data:`scmpaper.control.kernels.DEFAULT_BACKEND` ("compiled").
 
     Returns
     -------
@@ -460,30 +508,69 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     ----------
     Hernández et al. (2013), MOP (15) and eq. (16).
     """
+    from .. import kernels
+
+    backend = kernels.check_backend(backend)
     A, B, C, D = as_batch(A, B, C, D)
     T = positive(t_final, "t_final")
     r = as_reference(reference)
     n = A.shape[0]
     if n == 0:
         return np.empty((0, 3))
-    blocks = [slice(lo, lo + _BLOCK) for lo in range(0, n, _BLOCK)]
-
-    def run(b: slice) -> np.ndarray:
-        # by linearity the response to r is r times the unit one: t_p and M_p are those of
-        # y / r (so a negative step peaks where y is most negative), e_IAE scales with |r|
-        return _block_objectives(A[b], B[b], C[b], D[b], T, 1.0)
-
-    if THREADS > 1 and len(blocks) > 1:
-        with ThreadPoolExecutor(min(THREADS, len(blocks))) as pool:
-            out = np.concatenate(list(pool.map(run, blocks)))
+    # by linearity the response to r is r times the unit one: t_p and M_p are those of
+    # y / r (so a negative step peaks where y is most negative), e_IAE scales with |r|
+    if backend == "compiled" and A.shape[1] <= _compiled().S_MAX:
+        out = _compiled_peaks(A, B, C, D, T)
     else:
-        out = np.concatenate([run(b) for b in blocks])
+        out = _numpy_peaks(A, B, C, D, T)
+    out[:, 1] = overshoot(out[:, 1])
     out[:, 2] *= abs(r)
     return out
 
 
+def _compiled():
+    from ..kernels import continuous as kc  # numba is imported on first use only
+
+    return kc
+
+
+def _numpy_peaks(A, B, C, D, T: float) -> np.ndarray:
+    """``[t_p, max y, e_IAE]`` for r = 1 by the numpy path, blocks on THREADS threads."""
+    blocks = [slice(lo, lo + _BLOCK) for lo in range(0, A.shape[0], _BLOCK)]
+
+    def run(b: slice) -> np.ndarray:
+        return _block_objectives(A[b], B[b], C[b], D[b], T, 1.0)
+
+    if THREADS > 1 and len(blocks) > 1:
+        with ThreadPoolExecutor(min(THREADS, len(blocks))) as pool:
+            return np.concatenate(list(pool.map(run, blocks)))
+    return np.concatenate([run(b) for b in blocks])
+
+
+def _compiled_peaks(A, B, C, D, T: float) -> np.ndarray:
+    """``[t_p, max y, e_IAE]`` for r = 1 by the compiled kernel; rows it flags by numpy."""
+    from .. import kernels
+
+    kc = _compiled()
+    A, B, C, D = (np.ascontiguousarray(M) for M in (A, B, C, D))
+    n = A.shape[0]
+    out = np.empty((n, 3))
+    status = np.zeros(n, dtype=np.int8)
+    prm = kc.params(_TERM_TOL, _PTS_PER_HALF_PERIOD, _PTS_PER_TIME_CONSTANT, _N_TAIL,
+                    _MAX_POINTS, SETTLE_FRACTION, _COND_COMPILED, _STAB_TOL, _MAX_ITER)
+
+    def run(b: slice) -> None:
+        kc.step_kernel(A[b], B[b], C[b], D[b], T, prm, out[b], status[b])
+
+    kernels.run_blocks(run, n)
+    rest = np.flatnonzero(status != 0)
+    if rest.size:
+        out[rest] = _numpy_peaks(A[rest], B[rest], C[rest], D[rest], T)
+    return out
+
+
 def _block_objectives(A, B, C, D, T: float, r: float) -> np.ndarray:
-    """:func:`step_objectives` of one block of validated rows."""
+    """``[t_p, max y, e_IAE]`` of one block of validated rows (numpy path)."""
     out = np.full((A.shape[0], 3), np.inf)
     lam, g, trusted = modal_decomposition(A, B, C)
     stable = stable_poles(lam)
