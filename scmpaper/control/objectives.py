@@ -263,7 +263,8 @@ def assemble(n: int, names: Sequence[str], parts: dict[str, np.ndarray]) -> np.n
 
 
 def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
-                               n_samples: int = 2001) -> dict[str, np.ndarray]:
+                               n_samples: int = 2001,
+                               backend: str | None = None) -> dict[str, np.ndarray]:
     """Time-domain objectives of a batch of continuous closed loops, by name.
 
     t_p, M_p and e_IAE are exact (:func:`scmpaper.control.continuous.step_objectives`); the
@@ -285,6 +286,9 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
         Horizon (s) of the step response.
     n_samples : int
         Uniform samples of ``[0, t_final]`` for the sampled objectives.
+    backend : {"numpy", "compiled"}, optional
+        Implementation of t_p, M_p and e_IAE (see
+        :func:`scmpaper.control.continuous.step_objectives`); None for the default.
 
     Returns
     -------
@@ -294,7 +298,8 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
     n = loops.A.shape[0]
     out: dict[str, np.ndarray] = {}
     if exact:
-        F = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=t_final)
+        F = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=t_final,
+                                       backend=backend)
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
         bad = ~continuous.stable(loops.A)

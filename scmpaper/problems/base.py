@@ -28,6 +28,7 @@ from .._checks import as_bounds, as_designs, whole_number
 from ..cellmapping.grid import as_rounds
 from ..control import objectives as obj
 from ..control.controllers import ClosedLoop
+from ..control.kernels import check_backend
 
 
 class StepResponse(NamedTuple):
@@ -77,6 +78,11 @@ class Problem(ABC):
         The default refinement rounds (subdivisions per cell and axis, per round).
     objective_names : tuple of str
         Names of the k objectives, from :data:`scmpaper.control.objectives.REGISTRY`.
+    backend : {"numpy", "compiled"}
+        Implementation of the hot objectives: the numba kernels (default) or the
+        vectorised numpy reference (:mod:`scmpaper.control.kernels`). Both give the same
+        numbers to rounding; set it on a built problem (``problem.backend = "numpy"``) or
+        pass it to the builder.
     omega : ndarray
         Frequency grid (rad/s) of the frequency-domain objectives; set by the subclass.
     """
@@ -87,6 +93,7 @@ class Problem(ABC):
     divisions: tuple[int, ...]
     refine: tuple[tuple[int, ...], ...] = ()
     objective_names: tuple[str, ...] = obj.DEFAULT
+    backend: str = "compiled"
     omega: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -102,6 +109,7 @@ class Problem(ABC):
         self.refine = as_rounds(self.refine, q)
         self.objective_names = obj.check_objectives(self.objective_names,
                                                     name="objective_names")
+        self.backend = check_backend(self.backend)
 
     @property
     def n_var(self) -> int:

@@ -56,7 +56,7 @@ class PIDProblem(Problem):
 
     Attributes
     ----------
-    name, variable_names, bounds, divisions, refine, objective_names
+    name, variable_names, bounds, divisions, refine, objective_names, backend
         See :class:`Problem`; ``variable_names`` are those of the controller structure.
     plant : control.StateSpace or control.TransferFunction
         Strictly proper continuous SISO plant (without the delay).
@@ -177,7 +177,8 @@ class PIDProblem(Problem):
     def _time_objectives(self, loops: ClosedLoop, names: tuple[str, ...]
                          ) -> dict[str, np.ndarray]:
         return obj.continuous_time_objectives(loops, names, t_final=self.t_final,
-                                              n_samples=self.n_samples)
+                                              n_samples=self.n_samples,
+                                              backend=self.backend)
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
         lam = np.linalg.eigvals(loops.A)
@@ -285,7 +286,7 @@ def pid_problem(plant: control.StateSpace | control.TransferFunction,
         Title (default from the controller).
     **options
         Further fields of :class:`PIDProblem` (``filter_N``, ``cta_order``,
-        ``cta_scheme``, ``n_samples``, ``frequencies``).
+        ``cta_scheme``, ``n_samples``, ``frequencies``, ``backend``).
 
     Returns
     -------
@@ -317,7 +318,8 @@ def pid_problem(plant: control.StateSpace | control.TransferFunction,
 
 def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zeta"],
                    t_final: float = SECT42["t_final"], *,
-                   objectives: tuple[str, ...] = obj.DEFAULT) -> PIDProblem:
+                   objectives: tuple[str, ...] = obj.DEFAULT,
+                   backend: str = "compiled") -> PIDProblem:
     """The PID-gain MOP of Sect. 4.2: oscillator (23), law (24), box (25), grid 30 x 18 x 8.
 
     Parameters
@@ -329,6 +331,8 @@ def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zet
         Horizon ``T_ss`` (s); the paper's 20 s by default.
     objectives : tuple of str
         Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
+    backend : {"numpy", "compiled"}
+        Implementation of the objectives (see :class:`scmpaper.problems.base.Problem`).
 
     Returns
     -------
@@ -346,7 +350,7 @@ def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zet
     return pid_problem(
         oscillator(omega_n, zeta), np.array(SECT42["bounds"]), SECT42["divisions"],
         controller="pid", objectives=objectives, refine=(SECT42["refine"],),
-        t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)")
+        t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)", backend=backend)
 
 
 __all__ = ["PIDProblem", "pid_oscillator", "pid_problem"]

@@ -560,7 +560,8 @@ def _compiled_peaks(A, B, C, D, T: float) -> np.ndarray:
                     _MAX_POINTS, SETTLE_FRACTION, _COND_COMPILED, _STAB_TOL, _MAX_ITER)
 
     def run(b: slice) -> None:
-        kc.step_kernel(A[b], B[b], C[b], D[b], T, prm, out[b], status[b])
+        kc.step_kernel(A[b], B[b], C[b], D[b], T, prm, out[b], status[b],
+                       *kc.workspace(A.shape[1]))
 
     kernels.run_blocks(run, n)
     rest = np.flatnonzero(status != 0)

@@ -15,12 +15,13 @@ The algorithm of :func:`scmpaper.control.continuous.step_objectives` (see
 3. the same mode-lifetime grid, walked in time order with each exponential advanced by
    one complex multiply per grid point (``exp(lambda (t + h)) = exp(lambda t) exp(lambda h)``),
    keeping only the brackets of the roots of y' and of y - r;
-4. the same safeguarded Newton refinement (bracket kept, bisection when a step leaves it),
+4. the same safeguarded refinement (bracket kept, bisection when a step leaves it),
    started from the root of the cubic Hermite interpolant of the bracket's end values and
-   slopes (already known from the grid) and stopped once the quadratic convergence of
-   Newton predicts an error below ``1e-3 xtol``: about two evaluations per root instead of
-   five; the value of y (and of its integral) at the root comes from the Taylor series of
-   the last evaluation, whose step is then below ``1e-4 / max |lambda|``.
+   slopes (already known from the grid), stepping to the root of the cubic Taylor
+   polynomial at each point and stopped once the next Taylor term predicts an error
+   below ``1e-3 xtol``: about one evaluation per root instead of five (:func:`_refine`);
+   the value of y (and of its integral) at the root comes from the Taylor series of the
+   last evaluation, whose step is then below ``1e-3 / max |lambda|``.
 
 Rows that the kernel does not trust -- eigenvector condition number above ``1e5`` (the
 numpy path switches to its matrix-exponential path at ``1e6``), roots that do not
@@ -38,7 +39,11 @@ from numba import njit
 
 #: Largest state dimension handled by the kernel (larger loops use the numpy path).
 S_MAX = 6
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+# No NRT: the kernels allocate nothing (the caller passes every buffer), so numba emits no
+# reference counting -- its atomic increments on every array view took over half the time.
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
+#: Rows of the bracket buffers: a design with more peaks or crossings goes to numpy.
+BRACKETS = 4096
 _ABERTH_ITER = 200
 # A root function within this many ulps of the size of its terms is zero to rounding.
 _NOISE = 8.0 * 2.0**-52
@@ -120,7 +125,7 @@ def _polish_complex(c, s, xr, xi, steps):
         qr, qi = 1.0, 0.0
         for k in range(s - 1, -1, -1):
             qr, qi = qr * nr - qi * ni + c[k], qr * ni + qi * nr
-        if not math.hypot(qr, qi) < math.hypot(pr, pi_):
+        if not qr * qr + qi * qi < pr * pr + pi_ * pi_:
             return xr, xi
         xr, xi = nr, ni
     return xr, xi
@@ -179,15 +184,13 @@ def _roots_low(c, s, re, im):
 
 
 @njit(**_JIT)
-def _roots_aberth(c, s, re, im):
+def _roots_aberth(c, s, re, im, zr, zi, used):
     """Roots of orders >= 4 by the Aberth-Ehrlich iteration, then real / pair separation."""
     # start on a circle of radius from the coefficients, rotated off the real axis
     rad = 0.0
     for k in range(s):
         rad = max(rad, abs(c[k]) ** (1.0 / (s - k)))
     rad = max(rad, 1e-300)
-    zr = np.empty(s)
-    zi = np.empty(s)
     for k in range(s):
         ang = 2.0 * math.pi * k / s + 0.4
         zr[k] = rad * math.cos(ang)
@@ -227,26 +230,27 @@ def _roots_aberth(c, s, re, im):
         if moved < 1e-15:
             break
     # separate: real roots (|Im| tiny) exactly real, the others paired with their conjugate
-    used = np.zeros(s, dtype=np.bool_)
+    for k in range(s):
+        used[k] = 0.0
     n = 0
     for k in range(s):
         if abs(zi[k]) <= 1e-9 * math.hypot(zr[k], zi[k]):
             re[n], im[n] = _polish_real(c, s, zr[k], 2), 0.0
-            used[k] = True
+            used[k] = 1.0
             n += 1
     for k in range(s):
-        if used[k] or zi[k] <= 0.0:
+        if used[k] != 0.0 or zi[k] <= 0.0:
             continue
         best, dist = -1, np.inf
         for j in range(s):
-            if not used[j] and j != k and zi[j] < 0.0:
+            if used[j] == 0.0 and j != k and zi[j] < 0.0:
                 d = math.hypot(zr[j] - zr[k], zi[j] + zi[k])
                 if d < dist:
                     best, dist = j, d
         if best < 0:
             return False
-        used[k] = True
-        used[best] = True
+        used[k] = 1.0
+        used[best] = 1.0
         xr, xi = _polish_complex(c, s, 0.5 * (zr[k] + zr[best]), 0.5 * (zi[k] - zi[best]), 2)
         if not xi > 0.0:
             return False
@@ -260,16 +264,14 @@ def _roots_aberth(c, s, re, im):
 
 @njit(**_JIT)
 def _eval(x, q, md, yss, kind):
-    """Value, three derivatives and integral of y at x from the folded modes ``md``.
+    """Value, five derivatives and integral of y at x from the folded modes ``md``.
 
-    Returns ``(y, y', y'', y''', int_0^x y, size)``: direct exponentials, no recurrence;
+    Returns ``(y, y', ..., y^(5), int_0^x y, size)``: direct exponentials, no recurrence;
     ``size`` is the sum of the magnitudes of the terms of y' (kind 0) or of y - 1
     (kind 1), the scale of their rounding error.
     """
     y = yss
-    d1 = 0.0
-    d2 = 0.0
-    d3 = 0.0
+    d1 = d2 = d3 = d4 = d5 = 0.0
     integ = yss * x
     size = 0.0 if kind == 0 else 1.0 + abs(yss)
     for j in range(q):
@@ -281,6 +283,8 @@ def _eval(x, q, md, yss, kind):
             d1 += lr * w
             d2 += md[4, j] * w
             d3 += md[6, j] * w
+            d4 += md[12, j] * w
+            d5 += md[14, j] * w
             integ += (w - cr) * md[8, j]
             size += abs(w) * (md[10, j] if kind == 0 else 1.0)
         else:
@@ -293,9 +297,11 @@ def _eval(x, q, md, yss, kind):
             d1 += lr * wr - li * wi
             d2 += md[4, j] * wr - md[5, j] * wi
             d3 += md[6, j] * wr - md[7, j] * wi
+            d4 += md[12, j] * wr - md[13, j] * wi
+            d5 += md[14, j] * wr - md[15, j] * wi
             integ += (wr - cr) * md[8, j] - (wi - ci) * md[9, j]
             size += ex * md[11, j] * (md[10, j] if kind == 0 else 1.0)
-    return y, d1, d2, d3, integ, size
+    return y, d1, d2, d3, d4, d5, integ, size
 
 
 @njit(**_JIT)
@@ -327,57 +333,225 @@ def _hermite_root(a, b, fa, fb, dfa, dfb):
 def _refine(kind, a, b, fa, fb, dfa, dfb, xtol, max_iter, lam_max, q, md, yss):
     """Root of y' (kind 0) or of y - 1 (kind 1) in [a, b]; returns (x, y(x), int_0^x y).
 
-    The safeguarded Newton iteration of the numpy path (``exact._refine``: bracket kept,
-    bisection when a step leaves it or does not halve), from the Hermite start, with two
-    more ways to stop: f within rounding of zero (its sign carries no information), and
-    a Newton step small enough (``step max|lambda| <= 1e-3``) that the predicted next
-    error ``|f'' / 2 f'| step^2`` is below ``1e-3 xtol``.
+    The safeguarded iteration of the numpy path (``exact._refine``: the bracket is kept, a
+    step that leaves it or does not halve the previous one is replaced by bisection), with
+    three changes that save evaluations: it starts from the root of the cubic Hermite
+    interpolant of the bracket's end values and slopes (known from the grid); each step
+    goes to the root of the cubic Taylor polynomial of f at the current point (the
+    derivatives cost a few multiplies once the exponentials are known) instead of the
+    Newton point; and it stops as soon as a step is short (``step max|lambda| <= 1e-3``)
+    and the next Taylor term predicts an error below ``1e-3 xtol``, or f is within rounding
+    of zero. One evaluation per root is then the rule. y and its integral at the root come
+    from the Taylor series at the last point.
     """
     x = _hermite_root(a, b, fa, fb, dfa, dfb)
     a_pos = fa > 0.0
     dx_old = b - a
     est_tol = 1e-3 * xtol
     for _ in range(max_iter):
-        y, d1, d2, d3, integ, size = _eval(x, q, md, yss, kind)
+        y, d1, d2, d3, d4, d5, integ, size = _eval(x, q, md, yss, kind)
         if kind == 0:
-            f, df, ddf = d1, d2, d3
+            f0, f1, f2, f3, f4 = d1, d2, d3, d4, d5
         else:
-            f, df, ddf = y - 1.0, d1, d2
-        if abs(f) <= _NOISE * size:
+            f0, f1, f2, f3, f4 = y - 1.0, d1, d2, d3, d4
+        if abs(f0) <= _NOISE * size:  # zero to rounding: its sign means nothing
             return x, y, integ
-        if (f > 0.0) == a_pos:
+        if (f0 > 0.0) == a_pos:
             a = x
         else:
             b = x
-        xn = x - f / df
-        newton = xn > a and xn < b and abs(xn - x) < 0.5 * dx_old
-        if not newton:
+        d = -f0 / f1  # Newton, then Newton on the cubic Taylor polynomial from there
+        for _ in range(3):
+            p = f0 + d * (f1 + d * (0.5 * f2 + d * f3 / 6.0))
+            dp = f1 + d * (f2 + 0.5 * d * f3)
+            d -= p / dp
+        xn = x + d
+        step = abs(d)
+        ok = xn > a and xn < b and step < 0.5 * dx_old
+        if not ok:
             xn = 0.5 * (a + b)
-        step = abs(xn - x)
+            step = abs(xn - x)
         dx_old = step
         done = step <= xtol or b - a <= xtol or xn == x
-        if not done and newton and step * lam_max <= 1e-3:
-            done = abs(ddf / (2.0 * df)) * step * step <= est_tol
+        if not done and ok and step * lam_max <= 1e-3:
+            d2_ = d * d
+            done = abs(f4) * d2_ * d2_ <= 24.0 * abs(f1) * est_tol
         if done:
             s = xn - x
-            if abs(s) * lam_max <= 1e-4:  # Taylor from x: the remainder is below rounding
-                return (xn, y + s * (d1 + s * (0.5 * d2 + s * d3 / 6.0)),
-                        integ + s * (y + s * (0.5 * d1 + s * d2 / 6.0)))
-            y, d1, d2, d3, integ, size = _eval(xn, q, md, yss, kind)
+            if abs(s) * lam_max <= 1e-3:  # Taylor from x: the remainder is below rounding
+                return (xn, y + s * (d1 + s * (0.5 * d2 + s * (d3 / 6.0 + s * d4 / 24.0))),
+                        integ + s * (y + s * (0.5 * d1 + s * (d2 / 6.0 + s * d3 / 24.0))))
+            y, d1, d2, d3, d4, d5, integ, size = _eval(xn, q, md, yss, kind)
             return xn, y, integ
         x = xn
-    y, d1, d2, d3, integ, size = _eval(x, q, md, yss, kind)
+    y, d1, d2, d3, d4, d5, integ, size = _eval(x, q, md, yss, kind)
     return x, y, integ
 
 
-@njit(**_JIT)
-def _grow(buf, n):
-    """``buf`` with room for row n (doubled and copied when full)."""
-    if n < buf.shape[0]:
-        return buf
-    out = np.empty((2 * buf.shape[0], buf.shape[1]))
-    out[:n] = buf[:n]
-    return out
+@njit(inline="always", **_JIT)
+def _mode3(md, q, j):
+    """Mode j of md as scalars (lambda, coef, lambda^2), zero beyond the q modes."""
+    if j < q:
+        return md[0, j], md[1, j], md[2, j], md[3, j], md[4, j], md[5, j]
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(inline="always", **_JIT)
+def _rho(lr, li, h, live):
+    """exp(lambda h) as (re, im); 1 for a padding mode."""
+    if not live:
+        return 1.0, 0.0
+    ex = math.exp(lr * h)
+    if li == 0.0:
+        return ex, 0.0
+    return ex * math.cos(li * h), ex * math.sin(li * h)
+
+
+@njit(inline="always", **_JIT)
+def _walk3(q, md, yss, seg, cnt, wT, pk, cx):
+    """The grid walk of :func:`_walk` for at most three modes, all in registers.
+
+    Same points, same recurrence, same brackets; y'' is formed only at bracket ends.
+    """
+    a0, b0, c0, d0, e0_, f0 = _mode3(md, q, 0)
+    a1, b1, c1, d1, e1_, f1 = _mode3(md, q, 1)
+    a2, b2, c2, d2, e2_, f2 = _mode3(md, q, 2)
+    w0r, w0i, w1r, w1i, w2r, w2i = c0, d0, c1, d1, c2, d2
+    p0r = p0i = p1r = p1i = p2r = p2i = 0.0
+    r0r, r0i, r1r, r1i, r2r, r2i = 1.0, 0.0, 1.0, 0.0, 1.0, 0.0
+    first = True
+    n_pk = 0
+    n_cx = 0
+    best_y = -np.inf
+    best_t = 0.0
+    t0 = y0 = e0 = dy0 = 0.0
+    pos0 = False
+    nseg = q + 2
+    for g in range(nseg):
+        n = cnt[g]
+        if n == 0:
+            continue
+        h = seg[1, g] / n
+        for m in range(n):
+            t = seg[0, g] + h * m
+            if not first:
+                p0r, p0i, p1r, p1i, p2r, p2i = w0r, w0i, w1r, w1i, w2r, w2i
+                w0r, w0i = w0r * r0r - w0i * r0i, w0r * r0i + w0i * r0r
+                w1r, w1i = w1r * r1r - w1i * r1i, w1r * r1i + w1i * r1r
+                w2r, w2i = w2r * r2r - w2i * r2i, w2r * r2i + w2i * r2r
+            if m == 0:  # from here on the step is this segment's
+                r0r, r0i = _rho(a0, b0, h, q > 0)
+                r1r, r1i = _rho(a1, b1, h, q > 1)
+                r2r, r2i = _rho(a2, b2, h, q > 2)
+            y = yss + w0r + w1r + w2r
+            dy = (a0 * w0r - b0 * w0i) + (a1 * w1r - b1 * w1i) + (a2 * w2r - b2 * w2i)
+            e = y - 1.0
+            pos = e > 0.0
+            if first:
+                best_y, best_t = y, t
+                first = False
+                t0, y0, e0, dy0, pos0 = t, y, e, dy, pos
+                continue
+            if g == nseg - 1 and abs(e) <= _NOISE_END * max(1.0, abs(y)):
+                pos = pos0  # y(T) - 1 is rounding noise: no sign (as in the numpy path)
+            if y > best_y:
+                best_y, best_t = y, t
+            if dy0 > 0.0 and dy <= 0.0:
+                # a local maximum in [t0, t] is at most y(t0) + (t - t0) sup |y'|
+                sb = 0.0
+                for j in range(q):
+                    sb += md[11, j] * md[10, j] * math.exp(md[0, j] * t0)
+                if n_pk == pk.shape[0]:
+                    return best_y, best_t, -1, n_cx
+                pk[n_pk, 0], pk[n_pk, 1], pk[n_pk, 2], pk[n_pk, 3] = t0, t, dy0, dy
+                pk[n_pk, 4] = (e0_ * p0r - f0 * p0i) + (e1_ * p1r - f1 * p1i) + (e2_ * p2r
+                                                                                - f2 * p2i)
+                pk[n_pk, 5] = (e0_ * w0r - f0 * w0i) + (e1_ * w1r - f1 * w1i) + (e2_ * w2r
+                                                                                - f2 * w2i)
+                pk[n_pk, 6] = y0 + (t - t0) * sb
+                n_pk += 1
+            if pos0 != pos:
+                if n_cx == cx.shape[0]:
+                    return best_y, best_t, n_pk, -1
+                cx[n_cx, 0], cx[n_cx, 1], cx[n_cx, 2] = t0, t, e0
+                cx[n_cx, 3], cx[n_cx, 4], cx[n_cx, 5] = e, dy0, dy
+                n_cx += 1
+            t0, y0, e0, dy0, pos0 = t, y, e, dy, pos
+    wT[0, 0], wT[1, 0], wT[0, 1], wT[1, 1], wT[0, 2], wT[1, 2] = w0r, w0i, w1r, w1i, w2r, w2i
+    return best_y, best_t, n_pk, n_cx
+
+
+@njit(inline="always", **_JIT)
+def _walk(q, md, yss, seg, cnt, wT, rho, pk, cx):
+    """Walk the grid in time order; returns (grid max, its first time, brackets, buffers).
+
+    ``W_j = coef_j exp(lambda_j t)`` is advanced from point to point by
+    ``rho_j = exp(lambda_j h)`` of the segment just left; the brackets of the roots of y'
+    (``y'`` from + to -, with the bound of the numpy path) go to ``pk``, those of
+    ``y - 1`` to ``cx`` (a count of -1: the buffer is full); ``W(T)`` is left in ``wT``.
+    """
+    wr = wT[0]
+    wi = wT[1]
+    rr = rho[0]
+    ri = rho[1]
+    for j in range(q):
+        wr[j], wi[j] = md[2, j], md[3, j]
+    first = True
+    n_pk = 0
+    n_cx = 0
+    best_y = -np.inf
+    best_t = 0.0
+    t0 = y0 = e0 = dy0 = d2y0 = 0.0
+    pos0 = False
+    for g in range(q + 2):
+        if cnt[g] == 0:
+            continue
+        h = seg[1, g] / cnt[g]
+        for m in range(cnt[g]):
+            t = seg[0, g] + h * m
+            if not first:
+                for j in range(q):
+                    wr[j], wi[j] = wr[j] * rr[j] - wi[j] * ri[j], wr[j] * ri[j] + wi[j] * rr[j]
+            if m == 0:  # from here on the step is this segment's
+                for j in range(q):
+                    rr[j], ri[j] = _rho(md[0, j], md[1, j], h, True)
+            y = yss
+            dy = 0.0
+            d2y = 0.0
+            for j in range(q):
+                y += wr[j]
+                dy += md[0, j] * wr[j] - md[1, j] * wi[j]
+                d2y += md[4, j] * wr[j] - md[5, j] * wi[j]
+            e = y - 1.0
+            pos = e > 0.0
+            if first:
+                best_y, best_t = y, t
+                first = False
+                t0, y0, e0, dy0, d2y0, pos0 = t, y, e, dy, d2y, pos
+                continue
+            if g == q + 1 and abs(e) <= _NOISE_END * max(1.0, abs(y)):
+                pos = pos0  # y(T) - 1 is rounding noise: no sign (as in the numpy path)
+            if y > best_y:
+                best_y, best_t = y, t
+            if dy0 > 0.0 and dy <= 0.0:
+                # a local maximum in [t0, t] is at most y(t0) + (t - t0) sup |y'|
+                sb = 0.0
+                for j in range(q):
+                    sb += md[11, j] * md[10, j] * math.exp(md[0, j] * t0)
+                if n_pk == pk.shape[0]:
+                    return best_y, best_t, -1, n_cx
+                pk[n_pk, 0], pk[n_pk, 1], pk[n_pk, 2] = t0, t, dy0
+                pk[n_pk, 3], pk[n_pk, 4], pk[n_pk, 5] = dy, d2y0, d2y
+                pk[n_pk, 6] = y0 + (t - t0) * sb
+                n_pk += 1
+            if pos0 != pos:
+                if n_cx == cx.shape[0]:
+                    return best_y, best_t, n_pk, -1
+                cx[n_cx, 0], cx[n_cx, 1], cx[n_cx, 2] = t0, t, e0
+                cx[n_cx, 3], cx[n_cx, 4], cx[n_cx, 5] = e, dy0, dy
+                n_cx += 1
+            t0, y0, e0, dy0, d2y0, pos0 = t, y, e, dy, d2y, pos
+    return best_y, best_t, n_pk, n_cx
 
 
 # ------------------------------------------------------------------ one design
@@ -395,7 +569,8 @@ def _modes(A, B, C, D, prm, ws, N, md):
     _leverrier(A, c, N, s)
     re = ws[1, :s]
     im = ws[2, :s]
-    ok = _roots_low(c, s, re, im) if s <= 3 else _roots_aberth(c, s, re, im)
+    ok = (_roots_low(c, s, re, im) if s <= 3
+          else _roots_aberth(c, s, re, im, ws[12], ws[13], ws[14]))
     if not ok:
         return 1, 0, 0.0, 0.0
     # stability: the rule of continuous.stable_poles
@@ -404,7 +579,7 @@ def _modes(A, B, C, D, prm, ws, N, md):
     for j in range(s):
         if not (math.isfinite(re[j]) and math.isfinite(im[j])):
             return 1, 0, 0.0, 0.0
-        big = max(big, math.hypot(re[j], im[j]))
+        big = max(big, math.sqrt(re[j] * re[j] + im[j] * im[j]))
         worst = max(worst, re[j])
     if not worst < -stab_tol * big:
         return 2, 0, 0.0, 0.0
@@ -470,8 +645,12 @@ def _modes(A, B, C, D, prm, ws, N, md):
         md[7, q] = md[4, q] * li + md[5, q] * lr
         md[8, q] = lr / den  # 1 / lambda
         md[9, q] = -li / den
-        md[10, q] = math.hypot(lr, li)  # |lambda|
-        md[11, q] = math.hypot(md[2, q], md[3, q])  # |coef|
+        md[12, q] = md[6, q] * lr - md[7, q] * li  # lambda^4
+        md[13, q] = md[6, q] * li + md[7, q] * lr
+        md[14, q] = md[12, q] * lr - md[13, q] * li  # lambda^5
+        md[15, q] = md[12, q] * li + md[13, q] * lr
+        md[10, q] = math.sqrt(den)  # |lambda|
+        md[11, q] = math.sqrt(md[2, q] ** 2 + md[3, q] ** 2)  # |coef|
         lam_max = max(lam_max, md[10, q])
         q += 1
     return 0, q, yss, lam_max
@@ -482,8 +661,7 @@ def _design(A, B, C, D, T, prm, out, ws, N, md, seg, cnt, order, pk, cx):
     """Objectives (t_p, max y, e_IAE) of one loop for r = 1 into out; returns a status.
 
     Status 0: done (out may be +inf: unstable or not settled); 1: not for this kernel
-    (the caller uses the numpy path). ``pk`` and ``cx`` are the bracket buffers, returned
-    (possibly grown) as the second and third values.
+    (the caller uses the numpy path).
     """
     term_tol, pts_half, pts_tc, n_tail = prm[0], prm[1], prm[2], prm[3]
     max_points, settle_frac = prm[4], prm[5]
@@ -493,9 +671,9 @@ def _design(A, B, C, D, T, prm, out, ws, N, md, seg, cnt, order, pk, cx):
         out[0] = np.inf
         out[1] = np.inf
         out[2] = np.inf
-        return 0, pk, cx
+        return 0
     if status == 1:
-        return 1, pk, cx
+        return 1
     # the grid of exact._modal_grid: segments between the sorted end-of-life times
     life = ws[7]
     for j in range(q):
@@ -529,84 +707,29 @@ def _design(A, B, C, D, T, prm, out, ws, N, md, seg, cnt, order, pk, cx):
     seg[0, q + 1] = T
     seg[1, q + 1] = 0.0
     cnt[q + 1] = 1
-    # walk the grid: W_j = coef_j exp(lambda_j t), advanced by rho_j = exp(lambda_j h)
-    wr = ws[8]
-    wi = ws[9]
-    rr = ws[10]
-    ri = ws[11]
-    for j in range(q):
-        wr[j], wi[j] = md[2, j], md[3, j]
-    first = True
-    n_pk = 0
-    n_cx = 0
-    best_y = -np.inf
-    best_t = 0.0
-    t0 = y0 = e0 = dy0 = d2y0 = 0.0
-    pos0 = False
-    for g in range(q + 2):
-        if cnt[g] == 0:
-            continue
-        h = seg[1, g] / cnt[g]
-        for m in range(cnt[g]):
-            t = seg[0, g] + h * m
-            if not first:
-                for j in range(q):
-                    wr[j], wi[j] = wr[j] * rr[j] - wi[j] * ri[j], wr[j] * ri[j] + wi[j] * rr[j]
-            if m == 0:  # from here on the step is this segment's
-                for j in range(q):
-                    ex = math.exp(md[0, j] * h)
-                    if md[1, j] == 0.0:
-                        rr[j], ri[j] = ex, 0.0
-                    else:
-                        rr[j] = ex * math.cos(md[1, j] * h)
-                        ri[j] = ex * math.sin(md[1, j] * h)
-            y = yss
-            dy = 0.0
-            d2y = 0.0
-            for j in range(q):
-                y += wr[j]
-                dy += md[0, j] * wr[j] - md[1, j] * wi[j]
-                d2y += md[4, j] * wr[j] - md[5, j] * wi[j]
-            e = y - 1.0
-            pos = e > 0.0
-            if first:
-                best_y, best_t = y, t
-                first = False
-                t0, y0, e0, dy0, d2y0, pos0 = t, y, e, dy, d2y, pos
-                continue
-            if g == q + 1 and abs(e) <= _NOISE_END * max(1.0, abs(y)):
-                pos = pos0  # y(T) - 1 is rounding noise: no sign (as in the numpy path)
-            if y > best_y:
-                best_y, best_t = y, t
-            if dy0 > 0.0 and dy <= 0.0:
-                # a local maximum in [t0, t] is at most y(t0) + (t - t0) sup |y'|
-                sb = 0.0
-                for j in range(q):
-                    sb += md[11, j] * md[10, j] * math.exp(md[0, j] * t0)
-                pk = _grow(pk, n_pk)
-                pk[n_pk, 0], pk[n_pk, 1], pk[n_pk, 2] = t0, t, dy0
-                pk[n_pk, 3], pk[n_pk, 4], pk[n_pk, 5] = dy, d2y0, d2y
-                pk[n_pk, 6] = y0 + (t - t0) * sb
-                n_pk += 1
-            if pos0 != pos:
-                cx = _grow(cx, n_cx)
-                cx[n_cx, 0], cx[n_cx, 1], cx[n_cx, 2] = t0, t, e0
-                cx[n_cx, 3], cx[n_cx, 4], cx[n_cx, 5] = e, dy0, dy
-                n_cx += 1
-            t0, y0, e0, dy0, d2y0, pos0 = t, y, e, dy, d2y, pos
+    # walk the grid
+    wT = ws[8:10]
+    if q <= 3:
+        best_y, best_t, n_pk, n_cx = _walk3(q, md, yss, seg, cnt, wT, pk, cx)
+    else:
+        best_y, best_t, n_pk, n_cx = _walk(q, md, yss, seg, cnt, wT, ws[10:12], pk, cx)
+    if n_pk < 0 or n_cx < 0:
+        return 1
+    wr = wT[0]
+    wi = wT[1]
     # settled? the amplitude of the transient at T (wr, wi now hold W(T))
     flat = 0.0
     osc = 0.0
     for j in range(q):
         if abs(md[1, j]) * T >= math.pi:
-            osc += math.hypot(wr[j], wi[j])
+            osc += math.sqrt(wr[j] * wr[j] + wi[j] * wi[j])
         else:
             flat += wr[j]
     if abs(flat) + osc > settle_frac:
         out[0] = np.inf
         out[1] = np.inf
         out[2] = np.inf
-        return 0, pk, cx
+        return 0
     xtol = 1e-12 * max(1.0, T)
     # peak: grid maximum, then every local maximum whose bracket could beat it
     grid_max = best_y
@@ -645,30 +768,40 @@ def _design(A, B, C, D, T, prm, out, ws, N, md, seg, cnt, order, pk, cx):
         integ_T += (wr[j] - md[2, j]) * md[8, j] - (wi[j] - md[3, j]) * md[9, j]
     iae += abs((T - integ_T) - g_prev)
     if not (math.isfinite(tp) and math.isfinite(ymax) and math.isfinite(iae)):
-        return 1, pk, cx
+        return 1
     out[0] = tp
     out[1] = ymax
     out[2] = iae
-    return 0, pk, cx
+    return 0
 
 
 @njit(**_JIT)
-def step_kernel(A, B, C, D, T, prm, out, status):
-    """:func:`_design` over a batch: out (n, 3) = (t_p, max y, e_IAE), status (n,) int8."""
-    n = A.shape[0]
-    s = A.shape[1]
-    ws = np.empty((12, s + 2))
-    N = np.empty((s, s, s))
-    md = np.empty((12, s))
-    seg = np.empty((2, s + 2))
-    cnt = np.empty(s + 2, dtype=np.int64)
-    order = np.empty(s, dtype=np.int64)
-    pk = np.empty((16, 7))
-    cx = np.empty((16, 6))
-    for i in range(n):
-        st, pk, cx = _design(A[i], B[i], C[i], D[i], T, prm, out[i], ws, N, md, seg, cnt,
-                             order, pk, cx)
-        status[i] = st
+def step_kernel(A, B, C, D, T, prm, out, status, ws, N, md, seg, iw, pk, cx):
+    """:func:`_design` over a batch: out (n, 3) = (t_p, max y, e_IAE), status (n,) int8.
+
+    The buffers come from :func:`workspace`.
+    """
+    for i in range(A.shape[0]):
+        status[i] = _design(A[i], B[i], C[i], D[i], T, prm, out[i], ws, N, md, seg, iw[0],
+                            iw[1], pk, cx)
+
+
+def workspace(s: int) -> tuple[np.ndarray, ...]:
+    """The buffers of :func:`step_kernel` for loops of s states (one set per thread).
+
+    Parameters
+    ----------
+    s : int
+        State dimension.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(ws, N, md, seg, iw, pk, cx)``.
+    """
+    return (np.empty((15, s + 2)), np.empty((s, s, s)), np.empty((16, s)),
+            np.empty((2, s + 2)), np.empty((2, s + 2), dtype=np.int64),
+            np.empty((BRACKETS, 7)), np.empty((BRACKETS, 6)))
 
 
 def params(term_tol: float, pts_half: float, pts_tc: float, n_tail: int, max_points: int,
@@ -709,7 +842,7 @@ def warm_up() -> None:
     out = np.empty((2, 3))
     step_kernel(A, B, C, np.zeros(2), 10.0,
                 params(1e-8, 4.0, 1.0, 1, 2**20, 0.5, 1e5, 1e-9, 100), out,
-                np.empty(2, dtype=np.int8))
+                np.empty(2, dtype=np.int8), *workspace(2))
 
 
-__all__ = ["S_MAX", "params", "step_kernel", "warm_up"]
+__all__ = ["BRACKETS", "S_MAX", "params", "step_kernel", "warm_up", "workspace"]
