@@ -29,6 +29,7 @@ import numpy as np
 import scipy.linalg
 
 from .._checks import positive
+from .continuous.exact import overshoot
 
 #: Relative tolerance for ``tau / dt`` to count as a whole number of samples.
 DELAY_RTOL = 1e-9
@@ -411,7 +412,7 @@ def _block_objectives(A, B, C, dt, n_steps, settle_tol, settle_fraction,
     # settled to round-off) must not let rounding pick t_p
     k_peak = np.argmax(out >= (peak - PEAK_TOL)[:, None], axis=1)
     F[ok, 0] = dt * k_peak
-    F[ok, 1] = np.maximum(0.0, peak - 1.0)
+    F[ok, 1] = overshoot(peak)
     F[ok, 2] = dt * (err.sum(axis=1) - 0.5 * (err[:, 0] + err[:, -1]))
     return F
 

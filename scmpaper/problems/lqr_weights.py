@@ -16,6 +16,7 @@ import numpy as np
 from .._checks import as_designs, positive
 from ..control import digital, lqr
 from ..control import objectives as obj
+from ..control.continuous.exact import overshoot
 from ..control.controllers import ClosedLoop
 from ..control.plants import DelayedPlant, foptd
 from ..paper.printed import SECT41
@@ -80,6 +81,90 @@ class LQRDelayProblem(Problem):
         self.Cz[:s] = self.plant.C[0]
         # frequencies of the margins: up to just below the Nyquist frequency pi / dt
         self.omega = obj.log_grid(1e-2 / self.t_final, np.pi / self.dt * (1 - 1e-9), 60)
+
+    def evaluate(self, X: np.ndarray) -> np.ndarray:
+        """Objectives of a batch of weights; unstable designs get +inf in every objective.
+
+        With ``backend="compiled"`` and objectives among ``t_p, M_p, e_IAE``, the gains, the
+        loop and its sampled objectives come from one compiled kernel per design
+        (:mod:`scmpaper.control.kernels.digital`); otherwise, and for every row the kernel
+        flags, from the numpy path (:meth:`closed_loop` and
+        :func:`scmpaper.control.digital.step_objectives`). Both give the same numbers to
+        rounding.
+
+        Parameters
+        ----------
+        X : array_like, shape (n, s + 1)
+            Weights ``[Q_1, ..., Q_s, R]``, one design per row (a single design is accepted).
+
+        Returns
+        -------
+        ndarray, shape (n, k)
+            Columns in the order of ``objective_names``; never NaN.
+        """
+        names = self.objective_names
+        s = self.plant.A.shape[0]
+        if (self.backend != "compiled" or not set(names) <= set(obj.EXACT)
+                or s > _kernel_order() or self.Bz.shape[1] != 1):
+            return super().evaluate(X)
+        X = self._weights(X)
+        n = X.shape[0]
+        if n == 0:
+            return np.empty((0, self.n_obj))
+        F3, K, ok = self._compiled(X)
+        if not ok.all():  # the numpy path for what the kernel left (it raises as usual)
+            rest = np.flatnonzero(~ok)
+            loops = self.closed_loop(X[rest])
+            part = obj.discrete_time_objectives(loops, obj.EXACT, dt=self.dt,
+                                                n_steps=self.n_steps)
+            F3[rest] = np.column_stack([part[nm] for nm in obj.EXACT])
+        return obj.assemble(n, names, {nm: F3[:, obj.EXACT.index(nm)] for nm in names})
+
+    def _weights(self, X: np.ndarray) -> np.ndarray:
+        X = as_designs(X, self.n_var)
+        if np.any(X[:, -1] <= 0) or np.any(X[:, :-1] < 0):
+            raise ValueError("X must hold weights Q_i >= 0 and R > 0")
+        return X
+
+    def _compiled(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``[t_p, M_p, e_IAE]``, gains and a mask of rows done by the compiled kernel."""
+        from ..control import kernels
+        from ..control.kernels import digital as kd
+
+        s, S = self.plant.A.shape[0], self.Az.shape[0]
+        Phi = np.ascontiguousarray(self.Az[:s, :s])
+        Gam = np.ascontiguousarray(self.Az[:s, s] if S > s else self.Bz[:s, 0])
+        E, Cx = np.ascontiguousarray(self.Ez[:s, 0]), np.ascontiguousarray(self.Cz[:s])
+        M = self._predictor()
+        prm = np.array([self.dt, 1e-14, 64, digital.SETTLE_TOL, digital.SETTLE_FRACTION,
+                        digital.STABILITY_TOL, digital.PEAK_TOL])
+        n = X.shape[0]
+        out = np.empty((n, 3 + S))
+        status = np.zeros(n, dtype=np.int8)
+        X = np.ascontiguousarray(X)
+
+        def run(b: slice) -> None:
+            kd.lqr_delay_kernel(Phi, Gam, E, Cx, M, X[b], self.n_steps, prm, out[b],
+                                status[b], *kd.workspace(s, self.n_steps, S))
+
+        kernels.run_blocks(run, n)
+        F3 = out[:, :3].copy()
+        F3[:, 1] = overshoot(F3[:, 1])
+        return F3, out[:, 3:], status == 0
+
+    def _predictor(self) -> np.ndarray:
+        """``M`` with ``K = K0 M`` (the map of :func:`scmpaper.control.lqr.dlqr`'s predictor)."""
+        s, S = self.plant.A.shape[0], self.Az.shape[0]
+        Phi = self.Az[:s, :s]
+        if S == s:
+            return np.eye(s)
+        M = np.empty((s, S))
+        blk = self.Az[:s, s:s + 1]
+        for i in range(S - s - 1, -1, -1):  # the slot of u(k-N+i) gets Phi^(N-1-i) Gamma
+            M[:, s + i:s + i + 1] = blk
+            blk = Phi @ blk
+        M[:, :s] = np.linalg.matrix_power(Phi, S - s)
+        return M
 
     def gains(self, X: np.ndarray) -> np.ndarray:
         """LQR gains ``K = [k_x, k_1, ..., k_N]`` of a batch of weights, shape (n, s + N).
@@ -194,6 +279,12 @@ class LQRDelayProblem(Problem):
         y = digital.step_response(loops.A, loops.B, loops.C, self.n_steps)
         u = digital.step_response(loops.A, loops.B, loops.Cu, self.n_steps)
         return StepResponse(self.dt * np.arange(self.n_steps + 1), y, u)
+
+
+def _kernel_order() -> int:
+    from ..control.kernels import digital as kd  # numba is imported on first use only
+
+    return kd.S_MAX
 
 
 def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT41["tau"],
