@@ -32,6 +32,7 @@ import numpy as np
 
 from .descent import BACKENDS, fliege_svaiter
 from .grid import SINK, CellGrid
+from .kernel import check_kernel
 from .pareto import dominates
 
 #: The cell maps of :func:`scmpaper.cellmapping.scm.solve`.
@@ -178,7 +179,8 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
                 backend: str = "fast", metric: str = "cells", max_step: float = 1.0,
                 boundary: str = "project", step_rule: str = "centre",
                 values_outside: ValuesOutside | None = None,
-                evaluate_points: PointValues | None = None) -> np.ndarray:
+                evaluate_points: PointValues | None = None,
+                kernel: str | None = None) -> np.ndarray:
     """The descent cell map (12) with the Fliege-Svaiter direction (13)-(14).
 
     Parameters
@@ -212,6 +214,10 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         (after refinement). Without it such a step maps straight to the sink.
     evaluate_points : callable, optional
         ``"trial"`` rule: objective values at arbitrary points (m, q); required there.
+    kernel : {"numpy", "compiled"}, optional
+        Implementation (:mod:`scmpaper.cellmapping.kernel`; None: its ``DEFAULT``,
+        "compiled"). The compiled kernel covers the centre rule with the fast solver and
+        at most three objectives (the rest uses the numpy code) and gives the same map.
 
     Returns
     -------
@@ -247,11 +253,16 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
                       boundary=boundary, step_rule=step_rule)
     if step_rule == "trial" and evaluate_points is None:
         raise ValueError("evaluate_points must be given for step_rule='trial'")
+    kernel = check_kernel(kernel)
     cells, F = _check_set(grid, cells, F)
     n = cells.size
     image = np.full(n, SINK, dtype=np.int64)
     if n == 0:
         return image
+    if (kernel == "compiled" and step_rule == "centre" and backend == "fast"
+            and 1 <= F.shape[1] <= _compiled().K_MAX):
+        return _compiled_descent_map(grid, cells, F, metric, max_step, boundary,
+                                     values_outside)
     finite = np.all(np.isfinite(F), axis=1)
     idx = np.flatnonzero(finite)
     J = fd_jacobian(grid, cells, F)[idx]
@@ -275,7 +286,52 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
     # cell face, and 1e-12 of noise would otherwise decide between two neighbours.
     d = np.round(V[moving] / norm[moving, None], 9)
     u0 = multi[moving] + 0.5
-    for s in _trial_steps(max_step):
+    _centre_steps(grid, cells, F, image, todo, d, u0, _trial_steps(max_step), boundary,
+                  values_outside)
+    return image
+
+
+def _compiled():
+    from . import compiled  # numba is imported on first use only
+
+    return compiled
+
+
+def _compiled_descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, metric: str,
+                          max_step: float, boundary: str,
+                          values_outside: ValuesOutside | None) -> np.ndarray:
+    """:func:`descent_map` (centre rule, fast solver) by the compiled kernel."""
+    kc = _compiled()
+    n, k = F.shape
+    q = grid.q
+    finite = np.all(np.isfinite(F), axis=1)
+    image = np.empty(n, dtype=np.int64)
+    V = np.empty((n, q))
+    stop = np.empty(n, dtype=np.int64)
+    steps = _trial_steps(max_step)
+    # writeable C arrays throughout: numba compiles (and caches) one version per layout
+    cells = np.require(cells, np.int64, ["C", "W"])
+    F = np.require(F, float, ["C", "W"])
+    kc.descent_kernel(cells, F, finite, np.array(grid.divisions, dtype=np.int64),
+                      np.array(grid._strides, dtype=np.int64), np.array(grid.widths, dtype=float),
+                      cells.size == grid.n_cells, metric == "cells", boundary == "project",
+                      1e-12, steps, boundary == "sink", values_outside is not None, image, V,
+                      stop, np.empty((k, q)), np.empty(q, dtype=np.int64),
+                      np.empty((4, max(k, q))))
+    for t in np.unique(stop[stop >= 0]):  # searches that need values outside the set
+        todo = np.flatnonzero(stop == t)
+        norm = np.max(np.abs(V[todo]), axis=1)
+        d = np.round(V[todo] / norm[:, None], 9)
+        u0 = grid.multi_index(cells[todo]) + 0.5
+        _centre_steps(grid, cells, F, image, todo, d, u0, steps[t:], boundary, values_outside)
+    return image
+
+
+def _centre_steps(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndarray,
+                  todo: np.ndarray, d: np.ndarray, u0: np.ndarray, steps: np.ndarray,
+                  boundary: str, values_outside: ValuesOutside | None) -> None:
+    """The trial steps of the centre rule for the cells ``todo``; fills ``image[todo]``."""
+    for s in steps:
         if todo.size == 0:
             break
         m = np.floor(u0 + s * d).astype(np.int64)
@@ -298,7 +354,6 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         image[todo[accept]] = np.where(leaves, SINK, cand)[accept]
         keep = ~accept
         todo, d, u0 = todo[keep], d[keep], u0[keep]
-    return image
 
 
 def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndarray,

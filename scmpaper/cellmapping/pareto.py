@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kernel import check_kernel
+
 __all__ = ["dominates", "nondominated", "pareto_front"]
 
 # Number of rows of smallest rank sum used to pre-filter a large cloud: enough
@@ -191,13 +193,17 @@ def _prefilter(F: np.ndarray) -> np.ndarray:
     return dominated
 
 
-def nondominated(F: np.ndarray) -> np.ndarray:
+def nondominated(F: np.ndarray, *, kernel: str | None = None) -> np.ndarray:
     """Mask of the rows of `F` that no other row dominates (paper Definition 2).
 
     Parameters
     ----------
     F : array_like, shape (n, k)
         Objective values of n points (minimisation), k >= 1.
+    kernel : {"numpy", "compiled"}, optional
+        Implementation (:mod:`scmpaper.cellmapping.kernel`; None: its ``DEFAULT``). For
+        two or three objectives "compiled" answers the dominance queries of the sorted
+        rows with a Fenwick tree in a numba kernel, O(n log n); the mask is the same.
 
     Returns
     -------
@@ -231,7 +237,8 @@ def nondominated(F: np.ndarray) -> np.ndarray:
     if k == 1:
         mask[valid] = G[:, 0] == G[:, 0].min()
         return mask
-    if k >= 3 and G.shape[0] > 4 * _PREFILTER_ROWS:
+    compiled = check_kernel(kernel) == "compiled" and k <= 3
+    if k >= 3 and G.shape[0] > 4 * _PREFILTER_ROWS and not compiled:
         alive = ~_prefilter(G)
         valid, G = valid[alive], G[alive]
     # Lexicographic sort; duplicates become adjacent and share one representative.
@@ -241,6 +248,16 @@ def nondominated(F: np.ndarray) -> np.ndarray:
     new[1:] = np.any(S[1:] != S[:-1], axis=1)
     rep = np.cumsum(new) - 1
     U = S[new]
+    if compiled:
+        from .compiled import nondominated_sweep  # numba is imported on first use only
+
+        rank2 = _dense_ranks(U[:, 1]) if k == 3 else np.zeros(U.shape[0], dtype=np.int64)
+        n_ranks = int(rank2.max()) + 1 if rank2.size else 0
+        dominated = np.empty(U.shape[0], dtype=bool)
+        nondominated_sweep(np.require(U, float, ["C", "W"]), rank2, n_ranks, np.empty(n_ranks + 1),
+                           dominated)
+        mask[valid[order]] = ~dominated[rep]
+        return mask
     R = np.column_stack([_dense_ranks(U[:, j]) for j in range(1, k)])
     ones = np.ones(U.shape[0], dtype=bool)
     dominated = _earlier_dominated(R, ones, ones, np.zeros(U.shape[0], dtype=np.int64))

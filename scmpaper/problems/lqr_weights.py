@@ -132,16 +132,16 @@ class LQRDelayProblem(Problem):
         from ..control.kernels import digital as kd
 
         s, S = self.plant.A.shape[0], self.Az.shape[0]
-        Phi = np.ascontiguousarray(self.Az[:s, :s])
-        Gam = np.ascontiguousarray(self.Az[:s, s] if S > s else self.Bz[:s, 0])
-        E, Cx = np.ascontiguousarray(self.Ez[:s, 0]), np.ascontiguousarray(self.Cz[:s])
+        Phi = np.array(self.Az[:s, :s])  # writeable C copies: one compiled version
+        Gam = np.array(self.Az[:s, s] if S > s else self.Bz[:s, 0])
+        E, Cx = np.array(self.Ez[:s, 0]), np.array(self.Cz[:s])
         M = self._predictor()
         prm = np.array([self.dt, 1e-14, 64, digital.SETTLE_TOL, digital.SETTLE_FRACTION,
                         digital.STABILITY_TOL, digital.PEAK_TOL])
         n = X.shape[0]
         out = np.empty((n, 3 + S))
         status = np.zeros(n, dtype=np.int8)
-        X = np.ascontiguousarray(X)
+        X = np.require(X, float, ["C", "W"])
 
         def run(b: slice) -> None:
             kd.lqr_delay_kernel(Phi, Gam, E, Cx, M, X[b], self.n_steps, prm, out[b],

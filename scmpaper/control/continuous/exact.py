@@ -552,7 +552,8 @@ def _compiled_peaks(A, B, C, D, T: float) -> np.ndarray:
     from .. import kernels
 
     kc = _compiled()
-    A, B, C, D = (np.ascontiguousarray(M) for M in (A, B, C, D))
+    # writeable C arrays: numba compiles (and caches) one version per layout
+    A, B, C, D = (np.require(M, float, ["C", "W"]) for M in (A, B, C, D))
     n = A.shape[0]
     out = np.empty((n, 3))
     status = np.zeros(n, dtype=np.int8)
