@@ -139,12 +139,13 @@ def python_control_responses(loops, t, rows):
     return np.vstack(out)
 
 
-def test_random_pid_designs_agree_with_python_control():
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_random_pid_designs_agree_with_python_control(backend):
     rng = np.random.default_rng(20130925)
     n = 200
     X = np.column_stack([rng.uniform(10, 50, n), rng.uniform(1, 30, n), rng.uniform(1, 2, n)])
     loops = pid_loops(X)
-    F = objectives(loops)
+    F = objectives(loops, backend=backend)
     assert np.all(np.isfinite(F))
     dt = 2e-3
     t = np.linspace(0.0, T_SS, int(round(T_SS / dt)) + 1)
@@ -169,21 +170,23 @@ def test_random_pid_designs_agree_with_python_control():
     assert np.all(np.abs(F[:, 2] - iae_s) <= trapezoid_error_bound(t, Y))
 
 
-def test_unstable_designs_get_inf():
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_unstable_designs_get_inf(backend):
     X = np.array([[-5.0, 2.0, 1.5],   # kp < -1: a1 < 0
                   [20.0, -3.0, 1.5],  # ki < 0: a0 < 0
                   [20.0, 3.0, -1.0],  # kd < 0: a2 < 0
                   [10.0, 900.0, 0.1],  # Routh: a2 a1 < a0
                   [40.0, 2.8796, 1.9792]])
     loops = pid_loops(X)
-    F = objectives(loops)
+    F = objectives(loops, backend=backend)
     unstable = np.linalg.eigvals(loops.A).real.max(axis=1) > 0
     assert unstable.tolist() == [True, True, True, True, False]
     assert np.all(np.isinf(F[unstable]))
     assert np.all(np.isfinite(F[~unstable]))
 
 
-def test_generic_fourth_order_batch_vs_expm():
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_generic_fourth_order_batch_vs_expm(backend):
     rng = np.random.default_rng(4)
     n, s = 60, 4
     A = rng.normal(size=(n, s, s)) * 2
@@ -192,7 +195,7 @@ def test_generic_fourth_order_batch_vs_expm():
     B, C = rng.normal(size=(n, s)), rng.normal(size=(n, s))
     D = 0.1 * rng.normal(size=n)
     t_final = 8.0
-    F = objectives(continuous_batch(A, B, C, D), t_final=t_final)
+    F = objectives(continuous_batch(A, B, C, D), t_final=t_final, backend=backend)
     dt = 5e-4
     m = int(round(t_final / dt)) + 1
     t = dt * np.arange(m)
@@ -212,7 +215,8 @@ def test_generic_fourth_order_batch_vs_expm():
                   <= trapezoid_error_bound(t, Y)[finite])
 
 
-def test_defective_matrices_use_exact_fallback():
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_defective_matrices_use_exact_fallback(backend):
     # Jordan blocks (exactly defective) and a repeated real pole: the modal form breaks
     # down; the answer must still match expm-based sampling
     R = np.array([[-1.0, 3.0], [-3.0, -1.0]])
@@ -227,7 +231,7 @@ def test_defective_matrices_use_exact_fallback():
     _, V = np.linalg.eig(A)
     assert np.all(np.linalg.cond(V) > 1e6)  # the modal form is not to be trusted here
     t_final = 15.0
-    F = objectives(continuous_batch(A, B, C, D), t_final=t_final)
+    F = objectives(continuous_batch(A, B, C, D), t_final=t_final, backend=backend)
     dt = 1e-3
     m = int(round(t_final / dt)) + 1
     t = dt * np.arange(m)
@@ -252,10 +256,11 @@ def first_order(a, b, n=1):
                             np.zeros(n))
 
 
-def test_creeping_response_peaks_at_t_final():
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_creeping_response_peaks_at_t_final(backend):
     # y = 1 - exp(-0.1 t): largest at t_final, no overshoot, IAE = 10 (1 - e^-2);
     # transient at 20 s is e^-2 = 0.14 < 0.5: settled
-    F = objectives(first_order(0.1, 0.1))[0]
+    F = objectives(first_order(0.1, 0.1), backend=backend)[0]
     assert F[0] == T_SS
     assert F[1] == 0.0
     assert abs(F[2] - 10 * (1 - np.exp(-2.0))) < 1e-12
@@ -272,7 +277,8 @@ def test_not_settled_is_inf_and_reference_scales():
     np.testing.assert_allclose(F2[:, 2], 2.5 * F1[:, 2], rtol=1e-9)
 
 
-def test_second_order_overshoot_closed_form():
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_second_order_overshoot_closed_form(backend):
     # y'' + 2 z w y' + w^2 y = w^2 r: t_p = pi / w_d, M_p = exp(-z pi / sqrt(1 - z^2))
     w, z = 3.0, np.array([0.1, 0.3, 0.6])
     n = z.size
@@ -280,7 +286,7 @@ def test_second_order_overshoot_closed_form():
     A[:, 0, 1], A[:, 1, 0], A[:, 1, 1] = 1.0, -w * w, -2 * z * w
     B = np.column_stack([np.zeros(n), np.full(n, w * w)])
     C = np.column_stack([np.ones(n), np.zeros(n)])
-    F = objectives(continuous_batch(A, B, C, np.zeros(n)))
+    F = objectives(continuous_batch(A, B, C, np.zeros(n)), backend=backend)
     wd = w * np.sqrt(1 - z * z)
     np.testing.assert_allclose(F[:, 0], np.pi / wd, atol=1e-9)
     np.testing.assert_allclose(F[:, 1], np.exp(-z * np.pi / np.sqrt(1 - z * z)), atol=1e-10)
