@@ -1,6 +1,7 @@
 """Batched objectives of the Sect. 4.1 LQR problem against a per-design loop.
 
-Batched: ``lqr_foptd().evaluate`` on ~2e4 random designs of the box (22).
+Batched: ``lqr_foptd().evaluate`` on ~2e4 random designs of the box (22), with the
+compiled kernel (the default backend, one and two threads) and the numpy path.
 Loop: per design, scipy's ``solve_discrete_are`` on the 12-state extended
 system, the gain formula, a time-stepping simulation of the closed loop and
 the objectives of the sampled response (what one would write without the
@@ -26,7 +27,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
-from scmpaper.control import lqr  # noqa: E402
+from scmpaper.control import kernels, lqr  # noqa: E402
 from scmpaper.problems import lqr_foptd  # noqa: E402
 
 
@@ -57,6 +58,15 @@ def loop_objectives(problem, X: np.ndarray) -> np.ndarray:
     return F
 
 
+def best_cpu(f, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        f()
+        times.append(time.process_time() - t0)
+    return min(times)
+
+
 def best_time(f, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -72,8 +82,20 @@ def main(n_batched: int = 20_000, n_loop: int = 300) -> None:
     lo, hi = problem.bounds.T
     X = lo + (hi - lo) * rng.random((n_batched, problem.n_var))
 
-    problem.evaluate(X[:100])  # warm up
+    kernels.set_threads(1)
+    problem.evaluate(X[:100])  # warm up (loads the compiled kernel)
     t_batch = best_time(lambda: problem.evaluate(X), repeat=5)
+    c_batch = best_cpu(lambda: problem.evaluate(X), repeat=3)
+    problem.backend = "numpy"
+    problem.evaluate(X[:100])
+    t_numpy = best_time(lambda: problem.evaluate(X), repeat=5)
+    c_numpy = best_cpu(lambda: problem.evaluate(X), repeat=3)
+    F_numpy = problem.evaluate(X)
+    problem.backend = "compiled"
+    kernels.set_threads(2)
+    t_two = best_time(lambda: problem.evaluate(X), repeat=5)
+    kernels.set_threads(None)
+    F_comp = problem.evaluate(X)
     t_loop = best_time(lambda: loop_objectives(problem, X[:n_loop]), repeat=2)
 
     # the gains alone: the structured (predictor) path that evaluate uses, and the full
@@ -96,11 +118,24 @@ def main(n_batched: int = 20_000, n_loop: int = 300) -> None:
     rate_loop = n_loop / t_loop
     print(f"Sect. 4.1 LQR objectives [t_p, M_p, e_IAE], N = {problem.n_delay}, "
           f"{problem.n_steps} samples, state size {problem.Az.shape[0]}")
-    print(f"batched evaluate : {n_batched:6d} designs in {t_batch:8.4f} s = "
-          f"{rate_batch:10.0f} designs/s (best of 5)")
+    print(f"evaluate, numpy  : {n_batched:6d} designs in {t_numpy:8.4f} s = "
+          f"{n_batched / t_numpy:10.0f} designs/s (best of 5; {1e6 * c_numpy / n_batched:.2f} "
+          f"us CPU/design)")
+    print(f"evaluate, compiled, 1 thread : {n_batched:6d} designs in {t_batch:8.4f} s = "
+          f"{rate_batch:10.0f} designs/s (best of 5; {1e6 * c_batch / n_batched:.2f} us "
+          f"CPU/design)")
+    print(f"evaluate, compiled, 2 threads: {n_batched:6d} designs in {t_two:8.4f} s = "
+          f"{n_batched / t_two:10.0f} designs/s")
+    print(f"ratio compiled / numpy (1 thread): {t_numpy / t_batch:.1f}x wall, "
+          f"{c_numpy / c_batch:.1f}x CPU")
+    ok = np.isfinite(F_numpy).all(axis=1)
+    dd = np.abs(F_comp - F_numpy)[ok]
+    print(f"compiled vs numpy on {n_batched} designs: same infinite rows "
+          f"{np.array_equal(ok, np.isfinite(F_comp).all(axis=1))}, max |difference| "
+          f"t_p {dd[:, 0].max():.1e}, M_p {dd[:, 1].max():.1e}, e_IAE {dd[:, 2].max():.1e}")
     print(f"per-design loop  : {n_loop:6d} designs in {t_loop:8.4f} s = "
           f"{rate_loop:10.0f} designs/s (best of 2)")
-    print(f"ratio            : {rate_batch / rate_loop:.0f}x")
+    print(f"ratio compiled / loop: {rate_batch / rate_loop:.0f}x")
     print(f"dlqr alone       : predictor path {n_batched / t_auto:10.0f} designs/s, full SDA "
           f"{n_batched / t_sda:10.0f} designs/s, max |dK| {dK:.1e}")
     print(f"max |difference| on {n_loop} designs: t_p {diff[0]:.2e}, M_p {diff[1]:.2e}, "

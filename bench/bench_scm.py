@@ -1,7 +1,8 @@
 """Benchmark of the SCM engine: the 3-D triangle problem on a 100 x 100 x 100 grid.
 
 Run ``python bench/bench_scm.py [--divisions 100] [--cvxpy-cells 300]``. Prints the end-to-end
-time of :func:`scmpaper.cellmapping.scm.solve` (fast Fliege-Svaiter backend), the time
+time of :func:`scmpaper.cellmapping.scm.solve` (fast Fliege-Svaiter backend) with the numpy
+and the compiled kernels of the cell map (:mod:`scmpaper.cellmapping.kernel`), the time
 spent in ``fun``, the method's own overhead per cell and a breakdown of that overhead by
 stage; then, as baselines measured in the same run, the cvxpy backend's throughput beside
 the fast one and the sequential Hsu unravelling beside the vectorised one.
@@ -14,6 +15,7 @@ import time
 
 import numpy as np
 
+from scmpaper.cellmapping import kernel
 from scmpaper.cellmapping.cellmap import descent_map, fd_jacobian
 from scmpaper.cellmapping.descent import fliege_svaiter
 from scmpaper.cellmapping.grid import CellGrid
@@ -41,6 +43,15 @@ def main() -> None:
     n = int(np.prod(div))
     print(f"triangle problem, 3 objectives, grid {div}: {n:,} cells")
 
+    solve(problem, problem.bounds, (4, 4, 4), progress=False)  # load the compiled kernels
+    for name in ("numpy", "compiled"):
+        kernel.DEFAULT = name
+        result, total = timed(solve, problem, problem.bounds, div, progress=False)
+        overhead = total - result.fun_seconds
+        print(f"[kernel {name}] solve end to end {total:8.2f} s; time in fun "
+              f"{result.fun_seconds:.2f} s ({result.n_evaluations:,} evaluations); method "
+              f"overhead {overhead:.2f} s = {1e6 * overhead / n:.2f} us per cell")
+    kernel.DEFAULT = "compiled"
     result, total = timed(solve, problem, problem.bounds, div, progress=False)
     overhead = total - result.fun_seconds
     print(f"solve end to end          {total:8.2f} s   (target <= 30 s)")
@@ -61,14 +72,20 @@ def main() -> None:
     F = problem(g.centres(cells))
     J, t_jac = timed(fd_jacobian, g, cells, F)
     V, t_fs = timed(fliege_svaiter, J * g.widths)
-    image, t_map = timed(descent_map, g, cells, F)
+    image_np, t_map_np = timed(descent_map, g, cells, F, kernel="numpy")
+    image, t_map = timed(descent_map, g, cells, F, kernel="compiled")
     local = _local_map(cells, image, g.n_cells)
     un, t_unr = timed(unravel, local, sink=n)
     cand = np.flatnonzero(un.periodic[:-1])
     _, t_nd = timed(nondominated, F[cand])
-    print("  breakdown: finite-difference Jacobian "
-          f"{t_jac:.2f} s, Fliege-Svaiter (fast) {t_fs:.2f} s, whole descent map {t_map:.2f} s "
-          f"(incl. both), unravel {t_unr:.2f} s, non-dominance filter {t_nd:.3f} s")
+    _, t_nd_all = timed(nondominated, F, kernel="compiled")
+    _, t_nd_all_np = timed(nondominated, F, kernel="numpy")
+    print("  breakdown (numpy): finite-difference Jacobian "
+          f"{t_jac:.2f} s, Fliege-Svaiter (fast) {t_fs:.2f} s, whole descent map "
+          f"{t_map_np:.2f} s (incl. both)")
+    print(f"  breakdown (compiled): whole descent map {t_map:.3f} s (the same map: "
+          f"{np.array_equal(image, image_np)}), unravel {t_unr:.2f} s, non-dominance filter "
+          f"{t_nd:.3f} s; filter of all {n:,} centres {t_nd_all:.2f} s (numpy {t_nd_all_np:.2f} s)")
 
     # Baseline 1: the cvxpy backend of (14) on a subset of the same Jacobians.
     m = min(args.cvxpy_cells, n)
