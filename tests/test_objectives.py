@@ -161,11 +161,13 @@ def test_default_objectives_are_the_paper_routines():
     # a subset in another order picks the same exact columns
     q = pid_oscillator(objectives=("e_IAE", "t_p"))
     np.testing.assert_array_equal(q.evaluate(X), p.evaluate(X)[:, [2, 0]])
-    d = lqr_foptd()
+    d = lqr_foptd(backend="numpy")
     Y = np.array([[3.1, 495.0, 0.012]])
     Ld = d.closed_loop(Y)
-    np.testing.assert_array_equal(d.evaluate(Y), digital.step_objectives(
-        Ld.A, Ld.B, Ld.C, dt=d.dt, n_steps=d.n_steps))
+    F = digital.step_objectives(Ld.A, Ld.B, Ld.C, dt=d.dt, n_steps=d.n_steps)
+    np.testing.assert_array_equal(d.evaluate(Y), F)
+    # the compiled kernel (the default) steps the same loop: equal to rounding
+    np.testing.assert_allclose(lqr_foptd().evaluate(Y), F, rtol=1e-12, atol=1e-14)
 
 
 def test_unstable_designs_are_inf_everywhere(motor):

@@ -8,7 +8,9 @@ GAIO.jl, in the order the method uses them:
 * :mod:`.cellmap` -- the descent cell map (12) and the gradient-free dominance map;
 * :mod:`.unravel` -- Hsu's unravelling algorithm: groups, periods, step numbers;
 * :mod:`.pareto` -- dominance (Definition 1) and the exact non-dominance filter;
-* :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement.
+* :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement;
+* :mod:`.compiled` -- numba kernels of the descent map and of the filter, chosen by
+  :mod:`.kernel` (``kernel.DEFAULT = "compiled"``; ``"numpy"`` for the reference code).
 """
 
 from .cellmap import descent_map, dominance_map

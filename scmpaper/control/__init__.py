@@ -9,7 +9,9 @@ It knows nothing of cell mapping. Batches of designs are batches of closed loops
 * :mod:`.continuous` -- exact step responses and exact t_p, M_p, e_IAE (15)-(16);
 * :mod:`.digital` -- zero-order hold, the shift register (19)-(20), sampled responses;
 * :mod:`.lqr` -- batched discrete LQR (21);
-* :mod:`.objectives` -- the registry of time- and frequency-domain objectives.
+* :mod:`.objectives` -- the registry of time- and frequency-domain objectives;
+* :mod:`.kernels` -- the same hot objectives compiled with numba (the default backend),
+  and the thread count of the compiled kernels (:func:`.kernels.set_threads`).
 
 The python-control package is imported as ``control`` everywhere; this subpackage is
 ``scmpaper.control``.

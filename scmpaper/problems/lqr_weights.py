@@ -289,7 +289,8 @@ def _kernel_order() -> int:
 
 def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT41["tau"],
               dt: float = SECT41["dt"], t_final: float = 5.0, *,
-              objectives: tuple[str, ...] = obj.DEFAULT) -> LQRDelayProblem:
+              objectives: tuple[str, ...] = obj.DEFAULT,
+              backend: str = "compiled") -> LQRDelayProblem:
     """The LQR-weight MOP of Sect. 4.1: FOPTD plant (17)-(18), box (22), grid 20 x 30 x 10.
 
     Parameters
@@ -304,6 +305,8 @@ def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT4
         settle within about 2 s, and 5 s is used here.
     objectives : tuple of str
         Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
+    backend : {"numpy", "compiled"}
+        Implementation of the objectives (see :meth:`LQRDelayProblem.evaluate`).
 
     Returns
     -------
@@ -325,6 +328,7 @@ def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT4
         plant=foptd(K, T, tau),
         dt=dt,
         t_final=t_final,
+        backend=backend,
     )
 
 

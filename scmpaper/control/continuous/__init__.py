@@ -5,7 +5,9 @@
 * :mod:`.exact` -- the objectives of MOP (15), ``t_p``, ``M_p`` and ``e_IAE`` (16), from
   roots of ``y'`` and of ``y - r`` and exact integrals, never from a sampled response.
 
-``exact.THREADS`` sets how many threads :func:`step_objectives` uses on large batches.
+:func:`step_objectives` runs the compiled kernel :mod:`scmpaper.control.kernels.continuous`
+by default (``backend="compiled"``; threads: :func:`scmpaper.control.kernels.set_threads`)
+and the numpy code of :mod:`.exact` with ``backend="numpy"`` (threads: ``exact.THREADS``).
 """
 
 from .exact import SETTLE_FRACTION, step_objectives

@@ -477,7 +477,8 @@ def step_objectives(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, 
     :mod:`scmpaper.control.kernels.continuous` (loops of up to ``S_MAX = 6`` states; larger
     ones use the numpy path) on :func:`scmpaper.control.kernels.threads` threads. The
     kernel follows the same steps on the same grid and agrees with the numpy path to
-    rounding (about 1e-12 relative; the tests check 1e-9); rows it cannot trust --
+    within the root tolerance (on 100,000 designs of Sect. 4.2: t_p within 2e-10 relative,
+    e_IAE within 5e-10, M_p within 2e-14; the tests check 1e-9); rows it cannot trust --
     eigenvector condition number above 1e5 -- are handed to the numpy path.
 
     Parameters
