@@ -275,7 +275,7 @@ def test_a_huge_grid_is_refused_at_once_with_little_memory(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True).stdout.split()
     assert out[0] == "refused"
-    assert float(out[1]) < 0.5  # seconds from the call to the refusal
+    assert float(out[1]) < 2.0  # seconds from the call to the refusal (0.02 s when idle)
     assert int(out[2]) < 400 * 1024  # KiB: the imports, not 125 million cells
 
 

@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kernel import check_kernel
+
 __all__ = ["KINDS", "dominates", "nondominated", "pareto_front"]
 
 # Number of rows of smallest rank sum used to pre-filter a large cloud: enough
@@ -200,7 +202,8 @@ def _prefilter(F: np.ndarray, weak: bool) -> np.ndarray:
 KINDS = ("pareto", "weak")
 
 
-def nondominated(F: np.ndarray, kind: str = "pareto") -> np.ndarray:
+def nondominated(F: np.ndarray, kind: str = "pareto", *, kernel: str | None = None
+                 ) -> np.ndarray:
     """Mask of the rows of `F` that no other row dominates (paper Definition 2).
 
     Parameters
@@ -214,6 +217,11 @@ def nondominated(F: np.ndarray, kind: str = "pareto") -> np.ndarray:
         componentwise); the rows kept are the weakly non-dominated ones, a superset of the
         Pareto ones. A MATLAB test ``if F(w) <= F(v) & F(w) ~= F(v)`` of two vectors is
         true only when every element is, so it is this weak filter.
+    kernel : {"numpy", "compiled"}, optional
+        Implementation (:mod:`scmpaper.cellmapping.kernel`; None: its ``DEFAULT``). For
+        the Pareto filter of two or three objectives "compiled" answers the dominance
+        queries of the sorted rows with a Fenwick tree in a numba kernel, O(n log n); the
+        mask is the same. The weak filter has the numpy path only.
 
     Returns
     -------
@@ -252,7 +260,8 @@ def nondominated(F: np.ndarray, kind: str = "pareto") -> np.ndarray:
     if k == 1:
         mask[valid] = G[:, 0] == G[:, 0].min()
         return mask
-    if k >= 3 and G.shape[0] > 4 * _PREFILTER_ROWS:
+    compiled = check_kernel(kernel) == "compiled" and k <= 3 and kind == "pareto"
+    if k >= 3 and G.shape[0] > 4 * _PREFILTER_ROWS and not compiled:
         alive = ~_prefilter(G, kind == "weak")
         valid, G = valid[alive], G[alive]
     # Lexicographic sort; duplicates become adjacent and share one representative.
@@ -263,7 +272,15 @@ def nondominated(F: np.ndarray, kind: str = "pareto") -> np.ndarray:
     rep = np.cumsum(new) - 1
     U = S[new]
     m = U.shape[0]
-    if kind == "pareto":
+    if compiled:
+        from .compiled import nondominated_sweep  # numba is imported on first use only
+
+        rank2 = _dense_ranks(U[:, 1]) if k == 3 else np.zeros(m, dtype=np.int64)
+        n_ranks = int(rank2.max()) + 1 if rank2.size else 0
+        dominated = np.empty(m, dtype=bool)
+        nondominated_sweep(np.require(U, float, ["C", "W"]), rank2, n_ranks,
+                           np.empty(n_ranks + 1), dominated)
+    elif kind == "pareto":
         R = np.column_stack([_dense_ranks(U[:, j]) for j in range(1, k)])
         ones = np.ones(m, dtype=bool)
         dominated = _earlier_dominated(R, ones, ones, np.zeros(m, dtype=np.int64))

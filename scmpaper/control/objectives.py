@@ -269,7 +269,8 @@ def assemble(n: int, names: Sequence[str], parts: dict[str, np.ndarray]) -> np.n
 
 def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
                                n_samples: int = 2001,
-                               overshoot: str = "clipped") -> dict[str, np.ndarray]:
+                               overshoot: str = "clipped",
+                               backend: str | None = None) -> dict[str, np.ndarray]:
     """Time-domain objectives of a batch of continuous closed loops, by name.
 
     t_p, M_p and e_IAE are exact (:func:`scmpaper.control.continuous.step_objectives`); the
@@ -293,6 +294,9 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
         Uniform samples of ``[0, t_final]`` for the sampled objectives.
     overshoot : {"clipped", "signed"}
         Convention of M_p (:mod:`scmpaper.control.overshoot`).
+    backend : {"numpy", "compiled"}, optional
+        Implementation of t_p, M_p and e_IAE (see
+        :func:`scmpaper.control.continuous.step_objectives`); None for the default.
 
     Returns
     -------
@@ -303,7 +307,7 @@ def continuous_time_objectives(loops, names: Sequence[str], *, t_final: float,
     out: dict[str, np.ndarray] = {}
     if exact:
         F = continuous.step_objectives(loops.A, loops.B, loops.C, loops.D, t_final=t_final,
-                                       overshoot=overshoot)
+                                       overshoot=overshoot, backend=backend)
         out.update({name: F[:, EXACT.index(name)] for name in exact})
     if sampled:
         lam = continuous.eigenvalues(loops.A)

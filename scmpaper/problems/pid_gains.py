@@ -60,7 +60,7 @@ class PIDProblem(Problem):
 
     Attributes
     ----------
-    name, variable_names, bounds, divisions, refine, objective_names
+    name, variable_names, bounds, divisions, refine, objective_names, backend
         See :class:`Problem`; ``variable_names`` are those of the controller structure.
     plant : control.StateSpace or control.TransferFunction
         Strictly proper continuous SISO plant (without the delay).
@@ -216,7 +216,8 @@ class PIDProblem(Problem):
                          ) -> dict[str, np.ndarray]:
         return obj.continuous_time_objectives(loops, names, t_final=self.t_final,
                                               n_samples=self.n_samples,
-                                              overshoot=self.overshoot)
+                                              overshoot=self.overshoot,
+                                              backend=self.backend)
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
         lam = continuous.eigenvalues(loops.A)
@@ -324,7 +325,7 @@ def pid_problem(plant: control.StateSpace | control.TransferFunction,
         Title (default from the controller).
     **options
         Further fields of :class:`PIDProblem` (``filter_N``, ``cta_order``,
-        ``cta_scheme``, ``n_samples``, ``frequencies``).
+        ``cta_scheme``, ``n_samples``, ``frequencies``, ``backend``).
 
     Returns
     -------
@@ -357,7 +358,7 @@ def pid_problem(plant: control.StateSpace | control.TransferFunction,
 def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zeta"],
                    t_final: float = SECT42["t_final"], *,
                    objectives: tuple[str, ...] = obj.DEFAULT,
-                   overshoot: str = "clipped") -> PIDProblem:
+                   overshoot: str = "clipped", backend: str = "compiled") -> PIDProblem:
     """The PID-gain MOP of Sect. 4.2: oscillator (23), law (24), box (25), grid 30 x 18 x 8.
 
     Parameters
@@ -371,6 +372,8 @@ def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zet
         Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
     overshoot : {"clipped", "signed"}
         Convention of M_p (:mod:`scmpaper.control.overshoot`): the clip at 0 by default.
+    backend : {"numpy", "compiled"}
+        Implementation of the objectives (see :class:`scmpaper.problems.base.Problem`).
 
     Returns
     -------
@@ -389,7 +392,7 @@ def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zet
         oscillator(omega_n, zeta), np.array(SECT42["bounds"]), SECT42["divisions"],
         controller="pid", objectives=objectives, refine=(SECT42["refine"],),
         t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)",
-        overshoot=overshoot)
+        overshoot=overshoot, backend=backend)
 
 
 __all__ = ["PIDProblem", "pid_oscillator", "pid_problem"]
