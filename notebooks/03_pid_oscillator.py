@@ -353,8 +353,9 @@ print("tabulation wall time:", ", ".join(f"{'x'.join(map(str, f))} {t.seconds:.1
 # The weak filter with the signed overshoot on the 3 × 3 × 3 split comes within about 1 % of
 # the paper's 5,961 by brute force (6,029) and within 3 % by SCM (5,831); no other
 # combination comes near (the standard filter gives 4,036 to 22,324 cells, the weak filter
-# with the clipped overshoot keeps every $M_p = 0$ tie: 15,372 to 188,534). This is an inference — three unstated
-# choices that together reproduce one printed number — not a fact the paper states; but it
+# with the clipped overshoot keeps every $M_p = 0$ tie: 15,372 to 188,534). This is an
+# inference — three unstated choices that together reproduce one printed number — not a
+# fact the paper states; but it
 # is consistent with the Fig. 8 design lying on the 3 × 3 × 3 lattice, and with the paper's
 # front having so few $M_p = 0$ designs. The weak filter compares strictly, so its counts
 # feel the last digits of the objectives: SCM keeps 5,787 cells with the numpy kernels and

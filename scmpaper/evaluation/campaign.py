@@ -174,7 +174,7 @@ class Campaign:
         order = sorted(((k, j) for k in scaled for j in range(len(scaled[k]))),
                        key=lambda kj: -scaled[kj[0]][kj[1]].shape[0])
         igd = {kj: self._pool.submit(moocore.igd_plus, scaled[kj[0]][kj[1]],
-                                     ref=references[kj[0][0]].front) for kj in order}
+                                     ref=references[kj[0][0]].igd_front) for kj in order}
         return {k: np.array([(references[k[0]].hv_ratio(A), igd[k, j].result())
                              for j, A in enumerate(fronts)])
                 for k, fronts in scaled.items()}

@@ -28,9 +28,21 @@ class ReferenceFront:
         The reference front (finite rows), e.g. a brute-force ground truth.
     ref_point : ndarray, shape (k,)
         Hypervolume reference point in normalised objectives.
+    igd_points : int, optional
+        IGD+ is a mean over the reference points: for a reference front larger than this it
+        is taken over a fixed random subset of this many of them (seed 0, the same for every
+        front measured), an unbiased estimate that keeps IGD+ of fronts of 10^5 points
+        against 10^6 reference points affordable. The hypervolume always uses the whole
+        front. None: every point.
+
+    Attributes
+    ----------
+    igd_front : ndarray
+        The normalised reference points IGD+ is measured against.
     """
 
-    def __init__(self, front: np.ndarray, ref_point: np.ndarray = REF_POINT) -> None:
+    def __init__(self, front: np.ndarray, ref_point: np.ndarray = REF_POINT,
+                 igd_points: int | None = None) -> None:
         front = np.asarray(front, dtype=float)
         if front.ndim != 2 or front.shape[0] == 0 or not np.all(np.isfinite(front)):
             raise ValueError(f"front must be a non-empty finite (m, k) array; got {front.shape}")
@@ -38,6 +50,11 @@ class ReferenceFront:
         self.ideal, self.nadir = ideal_nadir(front)
         self.front = self.scale(front)
         self.hv = moocore.hypervolume(self.front, ref=self.ref_point)
+        self.igd_front = self.front
+        if igd_points is not None and self.front.shape[0] > igd_points:
+            pick = np.random.default_rng(0).choice(self.front.shape[0], int(igd_points),
+                                                   replace=False)
+            self.igd_front = self.front[np.sort(pick)]
 
     def scale(self, F: np.ndarray) -> np.ndarray:
         """Objectives normalised so that the ideal maps to 0 and the nadir to 1.
@@ -96,10 +113,30 @@ class ReferenceFront:
         Returns
         -------
         hv_ratio, igd_plus : float
-            See :meth:`hv_ratio`; IGD+ to the normalised reference front.
+            See :meth:`hv_ratio`; IGD+ to the normalised reference front (its subset
+            :attr:`igd_front`).
         """
         A = self.scale_finite(F)
-        return self.hv_ratio(A), float(moocore.igd_plus(A, ref=self.front))
+        return self.hv_ratio(A), float(moocore.igd_plus(A, ref=self.igd_front))
+
+    def curve(self, history: list[tuple[int, np.ndarray]]
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The quality of one run at its checkpoints, as a curve of one seed.
+
+        Parameters
+        ----------
+        history : list of (int, ndarray)
+            ``(evaluations so far, front then)`` per checkpoint.
+
+        Returns
+        -------
+        n : ndarray, shape (c,)
+            Evaluations at the checkpoints.
+        hv, igd : ndarray, shape (1, c)
+            HV ratio and IGD+ at each checkpoint.
+        """
+        q = np.array([self.quality(F) for _, F in history])
+        return np.array([n for n, _ in history]), q[None, :, 0], q[None, :, 1]
 
 
 def median_iqr(values: np.ndarray) -> tuple[float, float]:
