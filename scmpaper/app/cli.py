@@ -3,7 +3,8 @@
 Commands
 --------
 render
-    Execute the notebooks and write the offline HTML site (:mod:`scmpaper.app.book`).
+    Build the book: execute the notebooks that changed and write the offline HTML site
+    (:mod:`scmpaper.app.book`).
 references
     Re-execute the notebooks and refresh their nbval references
     (:mod:`scmpaper.app.references`).
@@ -28,19 +29,18 @@ from pathlib import Path
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
-    from .book import render_site
+    from .book import build_book
 
-    t0 = time.perf_counter()
     try:
-        pages = render_site(args.notebooks, args.out, only=args.only, timeout=args.timeout,
-                            progress=lambda line: print(line, flush=True))
+        report = build_book(args.source, args.out, args.build, fresh=args.fresh,
+                            timeout=args.timeout, progress=lambda line: print(line, flush=True))
     except ValueError as exc:
         print(f"scmpaper render: {exc}", file=sys.stderr)
         return 2
-    failed = [p.name for p in pages if p.error]
-    print(f"{len(pages)} notebook(s) in {args.out}/, {time.perf_counter() - t0:.1f} s"
-          + (f"; failed: {', '.join(failed)}" if failed else ""))
-    return 1 if failed else 0
+    print(f"book in {args.out}/ ({Path(args.out) / 'index.html'}): "
+          f"{len(report.executed)} notebook(s) executed, {report.seconds:.1f} s"
+          + (f"; failed: {', '.join(report.failed)}" if report.failed else ""))
+    return 1 if report.failed else 0
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -127,12 +127,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="scmpaper", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("render", help="execute the notebooks and write the offline HTML site",
-                       description="Execute notebooks/*.py (jupytext percent scripts) and write "
-                                   "an offline HTML site with an index page.")
+    p = sub.add_parser("render", help="build the book: execute the notebooks, write site/",
+                       description="Build the book (Sphinx + MyST-NB) from book/: execute the "
+                                   "notebooks that changed since the last build (jupyter-cache) "
+                                   "and write the offline HTML site.")
     p.add_argument("--out", default="site", help="site folder (default: site/, git-ignored)")
-    p.add_argument("--notebooks", default="notebooks", help="folder of percent scripts")
-    p.add_argument("--only", metavar="PATTERN", help="glob on notebook names, e.g. '03*'")
+    p.add_argument("--build", default="build/book",
+                   help="build folder with the execution cache (default: build/book/)")
+    p.add_argument("--source", default=str(_book_dir()), help="book sources (default: book/)")
+    p.add_argument("--fresh", action="store_true",
+                   help="empty the execution cache and execute every notebook")
     p.add_argument("--timeout", type=int, default=1800, help="seconds allowed per cell")
     p.set_defaults(func=_cmd_render)
 
@@ -160,6 +164,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--progress", action="store_true", help="show progress bars")
     p.set_defaults(func=_cmd_solve)
     return parser
+
+
+def _book_dir() -> Path:
+    from .book import BOOK
+
+    return BOOK
 
 
 def _data_dir() -> Path:

@@ -84,12 +84,24 @@ class Objective:
         Unit of the value, e.g. ``"s"`` or ``"deg"``; ``""`` for a dimensionless one.
     description : str
         What the value means, in one line.
+    shown : str
+        What a reader calls the quantity (``"PM"`` for ``phase_margin``); default `name`.
+    sign : float
+        The minimised value is ``sign * quantity``: -1 where a quantity to maximise is
+        minimised as its negative (``phase_margin`` is -PM); figures and tables show
+        ``sign * value``, the quantity itself.
     """
 
     name: str
     domain: str  # "time" or "frequency"
     unit: str
     description: str
+    shown: str = ""
+    sign: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.shown:
+            object.__setattr__(self, "shown", self.name)
 
 
 REGISTRY: dict[str, Objective] = {o.name: o for o in (
@@ -101,8 +113,9 @@ REGISTRY: dict[str, Objective] = {o.name: o for o in (
     Objective("t_r", "time", "s", "rise time, 10 % to 90 % of the final value"),
     Objective("t_s", "time", "s", "settling time into a 2 % band around the final value"),
     Objective("u_max", "time", "", "peak control effort max |u|"),
-    Objective("gain_margin", "frequency", "", "1 / GM (0 for an infinite GM); minimised"),
-    Objective("phase_margin", "frequency", "deg", "-PM in degrees; minimised"),
+    Objective("gain_margin", "frequency", "", "1 / GM (0 for an infinite GM); minimised",
+              "1/GM"),
+    Objective("phase_margin", "frequency", "deg", "-PM in degrees; minimised", "PM", -1.0),
     Objective("M_s", "frequency", "", "sensitivity peak max |1 / (1 + L)|"),
 )}
 

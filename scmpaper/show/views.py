@@ -51,6 +51,7 @@ import html
 import json
 import os
 import time
+import uuid
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -59,6 +60,7 @@ from typing import Any
 import numpy as np
 
 from .._files import atomic_copy, atomic_write
+from .labels import shown
 
 # The response samples and their encoding are computation, kept in viewdata; they are
 # re-exported here because callers (tests, notebooks) import them from scmpaper.show.views.
@@ -82,18 +84,33 @@ _static = False
 def use_static_renderer() -> None:
     """Make this kernel write static HTML: plotly figures as HTML divs, linked views as HTML.
 
-    Called by ``scmpaper render`` in every kernel it starts (``IPKernelApp.exec_lines``),
-    before the first cell. plotly.js itself is loaded once by the page's ``<head>``, so the
-    divs do not carry it (``include_plotlyjs=False``).
+    Run in every kernel of the book build, before the first cell (the kernel
+    configuration of :mod:`scmpaper.app.sphinx_ext`). The page loads plotly.js itself,
+    from the site, so the divs carry neither plotly.js nor MathJax: plotly's own
+    ``HtmlRenderer`` always adds a MathJax script from a CDN, this renderer none.
     """
     global _static
     import plotly.io as pio
-    from plotly.io._base_renderers import HtmlRenderer
 
-    pio.renderers["scmpaper_html"] = HtmlRenderer(include_plotlyjs=False, full_html=False)
+    pio.renderers["scmpaper_html"] = _static_html_renderer()
     pio.renderers.default = "scmpaper_html"
     os.environ[ENV_RENDER] = "html"
     _static = True
+
+
+def _static_html_renderer():
+    """plotly renderer: a ``text/html`` div without plotly.js and without MathJax."""
+    import plotly.io as pio
+    from plotly.io._base_renderers import MimetypeRenderer
+
+    class StaticHtml(MimetypeRenderer):
+        def to_mimebundle(self, fig_dict):
+            return {"text/html": pio.to_html(fig_dict, include_plotlyjs=False,
+                                             include_mathjax=False, full_html=False,
+                                             default_width="100%", default_height=525,
+                                             validate=False, config={"responsive": True})}
+
+    return StaticHtml()
 
 
 def _in_kernel() -> bool:
@@ -149,7 +166,8 @@ def response_title(problem: Any, x: np.ndarray, f: np.ndarray) -> str:
     x : ndarray, shape (q,)
         The design.
     f : ndarray, shape (k,)
-        Its objectives.
+        Its objectives, as minimised; they are shown as the quantities a reader knows
+        (:func:`scmpaper.show.labels.shown`: the phase margin as PM in degrees, positive).
 
     Returns
     -------
@@ -157,8 +175,13 @@ def response_title(problem: Any, x: np.ndarray, f: np.ndarray) -> str:
         ``name=value`` pairs (4 significant digits), the design on the first line and the
         objectives on the second (an HTML ``<br>`` between them).
     """
-    return (f"{_fmt(tuple(problem.variable_names), x)}<br>"
-            f"{_fmt(tuple(problem.objective_names), f)}")
+    names, values = shown(tuple(problem.objective_names), np.asarray(f, dtype=float)[None])
+    return f"{_fmt(tuple(problem.variable_names), x)}<br>{_fmt(tuple(names), values[0])}"
+
+
+def _space_title(title: str | None, space: str) -> str:
+    """The 3-D figure's title: ``"<title>: Pareto front"`` or ``"<title>: Pareto set"``."""
+    return f"{title}: {_SPACE_LABELS[space]}" if title else _SPACE_LABELS[space]
 
 
 def _scatter_figure(widget: bool, space_data: np.ndarray, labels: tuple[str, ...],
@@ -172,15 +195,23 @@ def _scatter_figure(widget: bool, space_data: np.ndarray, labels: tuple[str, ...
         z=space_data[:, 2].astype(np.float32), mode="markers", name=_SPACE_LABELS[space],
         customdata=hover.astype(np.float32), hovertemplate=template + "<extra></extra>",
         marker=dict(size=2.5, color=color.astype(np.float32), colorscale="Viridis",
-                    colorbar=dict(title=dict(text=color_name), len=0.7)))
+                    colorbar=dict(title=dict(text=color_name), len=0.7, thickness=14,
+                                      x=0.86, xanchor="left")))
     chosen = go.Scatter3d(x=[], y=[], z=[], mode="markers", name="chosen", hoverinfo="skip",
                           marker=dict(size=7, color="red", symbol="diamond",
                                       line=dict(color="black", width=1)))
     layout = go.Layout(
-        title=dict(text=title or _SPACE_LABELS[space], x=0.98, xanchor="right"),
+        title=dict(text=_space_title(title, space), x=0.01, xanchor="left", y=0.985,
+                   yanchor="top", font=dict(size=14)),
         width=500, height=480, margin=dict(l=0, r=0, t=50, b=0), showlegend=False,
         uirevision="keep",  # keep the camera when the data change
-        scene=dict(xaxis_title=labels[0], yaxis_title=labels[1], zaxis_title=labels[2]))
+        # plotly clips the scene to its domain and draws the axis titles outside the data
+        # box: a box smaller than plotly's default (aspect ratio 1, eye 1.25) keeps them
+        # inside however narrow the view; the colour bar sits right of the domain
+        scene=dict(xaxis_title=labels[0], yaxis_title=labels[1], zaxis_title=labels[2],
+                   domain=dict(x=[0.0, 0.84], y=[0.0, 1.0]), aspectmode="manual",
+                   aspectratio=dict(x=0.72, y=0.72, z=0.62),
+                   camera=dict(eye=dict(x=1.45, y=1.45, z=1.1))))
     cls = go.FigureWidget if widget else go.Figure
     return cls(data=[cloud, chosen], layout=layout)
 
@@ -197,9 +228,12 @@ def _response_figure(widget: bool, title: str):
                              line=dict(color="gray", dash="dash")), row=1, col=1)
     fig.add_trace(go.Scatter(x=[], y=[], name="u", mode="lines", line=dict(color="#d62728")),
                   row=2, col=1)
-    fig.update_layout(title=dict(text=title, font=dict(size=13)), width=460, height=480,
-                      margin=dict(l=60, r=10, t=70, b=40), legend=dict(orientation="h", y=1.02,
-                                                                       x=1, xanchor="right"))
+    # the legend sits in the lower right corner of the output panel: a step response is
+    # near the reference there, at the top, so the legend covers none of the curves
+    fig.update_layout(title=dict(text=title, font=dict(size=12), x=0.02, xanchor="left"),
+                      width=460, height=480, margin=dict(l=60, r=10, t=60, b=40),
+                      legend=dict(orientation="h", x=0.99, xanchor="right", y=0.43,
+                                  yanchor="bottom", bgcolor="rgba(255,255,255,0.8)"))
     fig.update_yaxes(title_text="output y, reference r", row=1, col=1)
     fig.update_yaxes(title_text="control u", row=2, col=1)
     fig.update_xaxes(title_text="t [s]", row=2, col=1)
@@ -228,7 +262,9 @@ class LinkedView:
     color : str, optional
         An objective or variable name to colour the points by (default: last objective).
     title : str, optional
-        Title of the 3-D figure (default "Pareto front" or "Pareto set").
+        What the view shows, e.g. ``"Sect. 4.2"``: the 3-D figure's title is
+        ``"<title>: Pareto front"`` or ``"<title>: Pareto set"``, following the space shown
+        (just "Pareto front" or "Pareto set" without it).
     mode : {"auto", "widget", "html"}
         See :func:`resolve_mode`.
     space : {"front", "set"}
@@ -294,12 +330,15 @@ class LinkedView:
         self._max_bytes = int(max_bytes)
         self._n_samples = n_samples
         self._samples: dict[str, np.ndarray] | None = None
+        # what a reader sees: the phase margin as PM [deg] > 0, not the minimised -PM
+        self._shown_names, self._Fs = shown(obj, F)
+        readable = np.hstack([X, self._Fs])
         col = (var + obj).index(color)
-        self._color = np.hstack([X, F])[:, col]
+        self._color = readable[:, col]
         widget = self.mode == "widget"
         self.scatter = _scatter_figure(widget, self._space_data(space), self._labels(space),
-                                       np.hstack([X, F]), self.names, self._color, color,
-                                       title, space)
+                                       readable, var + tuple(self._shown_names), self._color,
+                                       (var + tuple(self._shown_names))[col], title, space)
         self._title = title
         self.response = _response_figure(widget, "Click a point to see its step response")
         if t_max is not None:  # the time window shown; the whole response is still stored
@@ -311,10 +350,10 @@ class LinkedView:
 
     # -- shared pieces ---------------------------------------------------------------
     def _space_data(self, space: str) -> np.ndarray:
-        return (self.F if space == "front" else self.X)[:, :3]
+        return (self._Fs if space == "front" else self.X)[:, :3]
 
     def _labels(self, space: str) -> tuple[str, ...]:
-        names = self.problem.objective_names if space == "front" else self.problem.variable_names
+        names = self._shown_names if space == "front" else self.problem.variable_names
         return tuple(names)[:3]
 
     def design_response(self, i: int):
@@ -389,7 +428,7 @@ class LinkedView:
                                         name=_SPACE_LABELS[space])
             self.scatter.layout.scene.update(xaxis_title=labels[0], yaxis_title=labels[1],
                                              zaxis_title=labels[2])
-            self.scatter.layout.title.text = self._title or _SPACE_LABELS[space]
+            self.scatter.layout.title.text = _space_title(self._title, space)
             self._highlight()
 
     @staticmethod
@@ -430,7 +469,18 @@ class LinkedView:
         self._toggle = w.ToggleButtons(options=[("Pareto front", "front"), ("Pareto set", "set")],
                                        value=self.space)
         self._toggle.observe(lambda ch: self.show_space(ch["new"]), names="value")
-        self.widget = w.VBox([self._toggle, w.HBox([self.scatter, self.response])])
+        # a short click plotly does not report: the tap detector sends the hovered point
+        key = f"scmpaper-lv-{uuid.uuid4().hex[:12]}"
+        self._tap = _tap_detector(key)
+        self._tap.observe(self._on_tap, names="tap")
+        self.widget = w.VBox([self._toggle, w.HBox([self.scatter, self.response]), self._tap])
+        self.widget.add_class(key)
+
+    def _on_tap(self, change: dict) -> None:
+        """Tap detector callback: a click plotly did not report, on the hovered point."""
+        i = (change.get("new") or {}).get("i")
+        if i is not None:
+            self._click(int(i))
 
     def _on_click(self, trace, points, state) -> None:
         """FigureWidget click callback; `state` is None for 3-D traces."""
@@ -467,11 +517,11 @@ class LinkedView:
             {"t": np.empty(0), "y": np.empty((0, 0)), "u": np.empty((0, 0)),
              "peak": np.empty((0, 2))})
         s.update(
-            X=_round(self.X, 5), F=_round(self.F, 5),
+            X=_round(self.X, 5), F=_round(self._Fs, 5),  # as shown (PM > 0)
             variable_names=list(self.problem.variable_names),
-            objective_names=list(self.problem.objective_names),
+            objective_names=list(self._shown_names),
             labels={k: list(self._labels(k)) for k in _SPACE_LABELS},
-            space_titles={k: self._title or v for k, v in _SPACE_LABELS.items()},
+            space_titles={k: _space_title(self._title, k) for k in _SPACE_LABELS},
             space=self.space, selected=self.selected)
         return s
 
@@ -504,10 +554,10 @@ class LinkedView:
         elif isinstance(include_plotlyjs, str):
             parts.append(f'<script src="{html.escape(include_plotlyjs)}"></script>')
         parts.append(
+            # the script sizes both figures to the width the page gives the view
             f'<div id="{uid}" class="scmpaper-linked-view" style="display:flex;flex-wrap:wrap;'
-            f'align-items:flex-start">'
-            f'<div id="{uid}-scatter" style="width:500px;height:480px"></div>'
-            f'<div id="{uid}-response" style="width:460px;height:480px"></div></div>')
+            f'align-items:flex-start;width:100%;min-height:420px">'
+            f'<div id="{uid}-scatter"></div><div id="{uid}-response"></div></div>')
         payload = {"store": self.store(), "scatter": scatter, "response": response}
         parts.append(f'<script type="application/json" id="{uid}-data">'
                      f"{_json_for_script(payload)}</script>")
@@ -564,7 +614,8 @@ def linked_view(problem: Any, pareto_set: np.ndarray, pareto_front: np.ndarray, 
     color : str, optional
         An objective or variable name to colour the points by (default: last objective).
     title : str, optional
-        Title of the 3-D figure.
+        What the view shows, e.g. ``"Sect. 4.2"``; the 3-D figure's title is
+        ``"<title>: Pareto front"`` or ``"<title>: Pareto set"``.
     mode : {"auto", "widget", "html"}
         See the module docstring.
     **kwargs
@@ -609,6 +660,26 @@ def _flatten(d: dict, prefix: str = "") -> dict:
         elif v is not None:
             out[prefix + k] = float(v) if isinstance(v, int | float) else v
     return out
+
+
+def _tap_detector(key: str):
+    """The anywidget that sends a short click plotly did not report (see tap_detector.js)."""
+    import anywidget
+    import ipywidgets as w
+    import traitlets
+
+    global _TapDetector
+    if _TapDetector is None:
+        class TapDetector(anywidget.AnyWidget):
+            _esm = _TAP_JS
+            key = traitlets.Unicode("").tag(sync=True)
+            tap = traitlets.Dict({}).tag(sync=True)
+
+        _TapDetector = TapDetector
+    return _TapDetector(key=key, layout=w.Layout(height="0px", width="0px"))
+
+
+_TapDetector = None
 
 
 def _json_for_script(obj: Any) -> str:
@@ -669,6 +740,9 @@ def view_subset(front: np.ndarray, n_max: int = 6000, seed: int = 0) -> np.ndarr
 # A click while the button is down only becomes pending and is committed on pointer-up if the
 # pointer did not move (a rotation drag is not a click).
 _JS = (resources.files("scmpaper.show") / "static" / "linked_view.js").read_text(encoding="utf-8")
+# The live view's click fallback, run by an anywidget next to the FigureWidget scatter.
+_TAP_JS = (resources.files("scmpaper.show") / "static" / "tap_detector.js").read_text(
+    encoding="utf-8")
 
 __all__ = ["ENV_RENDER", "LinkedView", "copy_plotlyjs", "decode_signals", "display_grid",
            "encode_signals", "linked_view", "resolve_mode", "response_store",

@@ -1,4 +1,3 @@
-
 (function () {
   var uid = "__UID__", root = document.getElementById(uid);
   var P = window.Plotly;
@@ -51,13 +50,37 @@
     }
     root.dataset.space = space;
   }
+  // Sizes from the width the page gives the view: side by side at the figures' own sizes
+  // when there is room, side by side and narrower in a book's content column, one above
+  // the other on a narrow screen.
+  var W0 = {sc: payload.scatter.layout.width || 500, rs: payload.response.layout.width || 460};
+  // plotly sizes the 3-D box by the figure's height and clips it to the width, so a
+  // narrower scatter is also a lower one.
+  function sizes() {
+    var w = root.clientWidth || (W0.sc + W0.rs);
+    if (w >= W0.sc + W0.rs) return {sc: W0.sc, rs: W0.rs, h: 480};
+    if (w >= 600) {
+      var a = Math.floor(w * 0.55);
+      return {sc: a, rs: w - a - 2, h: Math.max(360, Math.min(480, Math.round(1.05 * a)))};
+    }
+    return {sc: w, rs: w, h: Math.max(320, Math.min(440, Math.round(1.05 * w)))};
+  }
+  var size = sizes();
+  payload.scatter.layout.width = size.sc; payload.scatter.layout.height = size.h;
+  payload.response.layout.width = size.rs; payload.response.layout.height = size.h;
   var spaces = ["front", "set"];
-  payload.scatter.layout.updatemenus = [{type: "buttons", direction: "right", x: 0, y: 1.0,
-    xanchor: "left", yanchor: "bottom", active: spaces.indexOf(S.space), showactive: true,
+  payload.scatter.layout.updatemenus = [{type: "buttons", direction: "right", x: 1, y: 1.0,
+    xanchor: "right", yanchor: "bottom", active: spaces.indexOf(S.space), showactive: true,
+    pad: {t: 0, b: 4}, font: {size: 11},
     buttons: spaces.map(function (s) {
       return {label: s === "front" ? "Pareto front" : "Pareto set", method: "skip", args: [s]};
     })}];
-  var down = null, pending = null, lastDrag = -1e9;
+  // A click is a press and release that moves less than 5 px; a longer move rotates the
+  // scene. plotly reports a click on a 3-D point only when its pick lands during the
+  // press (a short click often gets none), and only within a few pixels of the point,
+  // though it reports the hover from farther. So a click that plotly did not report
+  // selects the point of the last hover, the one whose tooltip is under the pointer.
+  var down = null, pending = null, lastDrag = -1e9, hovered = null;
   // commit after plotly's own mouse-up handling, not inside it (its redraw would re-emit)
   function later(i) { setTimeout(function () { if (i !== state.selected) commit(i); }, 0); }
   Promise.all([
@@ -65,15 +88,22 @@
     P.newPlot(rs, payload.response.data, payload.response.layout, {responsive: false})
   ]).then(function () {
     sc.addEventListener("pointerdown", function (e) {
-      down = {x: e.clientX, y: e.clientY}; pending = null;
+      down = {x: e.clientX, y: e.clientY, hovered: hovered}; pending = null;
     }, true);
     window.addEventListener("pointerup", function (e) {
       if (!down) return;
-      var moved = Math.hypot(e.clientX - down.x, e.clientY - down.y) > 5;
+      var start = down, moved = Math.hypot(e.clientX - start.x, e.clientY - start.y) >= 5;
       down = null;
-      if (moved) { pending = null; lastDrag = Date.now(); }
-      else if (pending !== null) { var i = pending; pending = null; later(i); }
+      if (moved) { pending = null; lastDrag = Date.now(); return; }
+      if (pending !== null) { var i = pending; pending = null; later(i); return; }
+      var h = hovered !== null ? hovered : start.hovered;  // no plotly_click: the hover's
+      if (h !== null) later(h);
     }, true);
+    sc.on("plotly_hover", function (ev) {
+      var pts = (ev && ev.points || []).filter(function (q) { return q.curveNumber === 0; });
+      hovered = pts.length ? pts[0].pointNumber : null;
+    });
+    sc.on("plotly_unhover", function () { hovered = null; });
     sc.on("plotly_click", function (ev) {
       var pts = (ev && ev.points || []).filter(function (q) { return q.curveNumber === 0; });
       if (!pts.length) return;
@@ -85,6 +115,17 @@
       else if (Date.now() - lastDrag > 150) later(i);  // click reported after a quick release
     });
     sc.on("plotly_buttonclicked", function (ev) { setSpace(ev.button.args[0]); });
+    var timer = null;
+    window.addEventListener("resize", function () {
+      clearTimeout(timer);
+      timer = setTimeout(function () {
+        var s = sizes();
+        if (s.sc === size.sc && s.rs === size.rs && s.h === size.h) return;
+        size = s;
+        P.relayout(sc, {width: s.sc, height: s.h});
+        P.relayout(rs, {width: s.rs, height: s.h});
+      }, 150);
+    });
     root.scmpaper = {select: commit, setSpace: setSpace, state: state, store: S};
     root.dataset.ready = "1";
     if (S.selected !== null) commit(S.selected);

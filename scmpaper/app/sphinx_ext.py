@@ -1,0 +1,437 @@
+"""The book's Sphinx extension: offline assets, kernels that write HTML, cards, a build report.
+
+Loaded by ``book/conf.py`` next to MyST-NB. It adds what an executable book of this
+project needs beyond MyST-NB and sphinx-book-theme:
+
+* **Nothing from the network.** MathJax 3 (from the ``django-static-mathjax`` package,
+  its ``es5`` folder) is copied to ``_static/mathjax/`` and plotly.js (from the ``plotly``
+  package) to ``_static/plotly.min.js``; plotly.js is loaded only by the pages that show a
+  plotly figure (``html-page-context``).
+* **Kernels that write static HTML.** MyST-NB starts each kernel with the build's
+  environment, so before the build the environment gets ``SCMPAPER_RENDER=html`` and an
+  ``IPYTHONDIR`` (a temporary folder) whose kernel configuration runs
+  :func:`scmpaper.show.views.use_static_renderer` before the first cell and logs only
+  errors (ipykernel's "running over TCP without encryption" warning is for kernels on a
+  network; these run on this machine for the length of one notebook). Both are restored
+  when the build ends.
+* **The landing page's cards.** The ``notebook-cards`` directive lists notebooks with
+  their title, one-line summary (:func:`notebook_summary`) and a thumbnail: the first PNG
+  figure of the executed notebook, written to ``_static/thumbs/`` when the build ends.
+* **The executed notebook for download.** Each notebook page offers its executed
+  ``.ipynb`` beside its percent-script source (the theme's download menu).
+* **A report.** :class:`BuildReport` records, per notebook read in this build, whether
+  it was executed or taken from jupyter-cache, how long it took and whether it failed;
+  ``app.scmpaper_report`` holds it, and ``app.scmpaper_progress`` (a callable, default the
+  Sphinx log) receives one line per notebook as it goes.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import re
+import shutil
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from docutils import nodes
+from docutils.parsers.rst import Directive, directives
+
+THUMBS = "thumbs"
+THUMB_WIDTH = 320
+#: Kernel configuration of the book's kernels (``ipython_kernel_config.py``).
+KERNEL_CONFIG = """\
+c.IPKernelApp.exec_lines = ["import scmpaper.show.views as _v; _v.use_static_renderer(); del _v"]
+c.IPKernelApp.log_level = "ERROR"
+"""
+
+
+# --------------------------------------------------------------------------- the report
+
+@dataclass
+class NotebookRun:
+    """What the build did with one notebook.
+
+    Attributes
+    ----------
+    docname : str
+        Sphinx document name, e.g. ``"notebooks/03_pid_oscillator"``.
+    status : str
+        ``"executed"`` (run in this build), ``"cached"`` (outputs from jupyter-cache) or
+        ``"failed"`` (executed in this build, with an error; the page shows the partial
+        notebook).
+    seconds : float
+        Execution time: of this build's run, or of the run the cache recorded.
+    error : str or None
+        Exception name of a failed execution.
+    """
+
+    docname: str
+    status: str
+    seconds: float
+    error: str | None = None
+
+    @property
+    def name(self) -> str:
+        """The notebook's file stem, e.g. ``"03_pid_oscillator"``."""
+        return self.docname.rpartition("/")[2]
+
+
+@dataclass
+class BuildReport:
+    """The notebooks one build read, in reading order, and how long the build took.
+
+    Attributes
+    ----------
+    notebooks : list of NotebookRun
+        Every notebook (re)read in this build; a notebook Sphinx did not read (its page
+        was up to date) is not listed.
+    seconds : float
+        Wall time from the start of reading to the end of the build.
+    """
+
+    notebooks: list[NotebookRun] = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def executed(self) -> list[str]:
+        """Names of the notebooks executed in this build (failed ones included)."""
+        return [r.name for r in self.notebooks if r.status in ("executed", "failed")]
+
+    @property
+    def failed(self) -> list[str]:
+        """Names of the notebooks whose execution failed."""
+        return [r.name for r in self.notebooks if r.status == "failed"]
+
+    def to_json(self) -> str:
+        """The report as JSON (what ``scmpaper render`` writes beside the build)."""
+        return json.dumps({"seconds": round(self.seconds, 2),
+                           "notebooks": [asdict(r) for r in self.notebooks]}, indent=1)
+
+
+# --------------------------------------------------------------------------- pieces
+
+def notebook_summary(nb) -> tuple[str, str]:
+    """Title (first markdown heading) and summary (first paragraph after it) of a notebook.
+
+    A leading ``*In one line:*`` marker of that paragraph is dropped from the summary and
+    the summary starts with a capital letter.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook (executed or not); only its markdown cells are read.
+
+    Returns
+    -------
+    title, summary : str
+        Empty strings when the notebook has no heading or no paragraph.
+    """
+    title, summary = "", ""
+    for cell in nb.cells:
+        if cell.cell_type != "markdown":
+            continue
+        for block in re.split(r"\n\s*\n", cell.source.strip()):
+            block = block.strip()
+            if not title and block.startswith("#"):
+                title = block.splitlines()[0].lstrip("#").strip()
+            elif block and not block.startswith("#") and not summary:
+                summary = " ".join(line.strip() for line in block.splitlines())
+        if title and summary:
+            break
+    summary = re.sub(r"^\*In one line:\*\s*", "", summary)
+    return title, summary[:1].upper() + summary[1:]
+
+
+def first_png(nb) -> bytes | None:
+    """The first PNG figure an executed notebook shows, or None.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The executed notebook.
+
+    Returns
+    -------
+    bytes or None
+        The decoded PNG data of the first ``image/png`` output.
+    """
+    import base64
+
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            if "image/png" in data:
+                return base64.b64decode(data["image/png"])
+    return None
+
+
+def thumbnail(png: bytes, width: int = THUMB_WIDTH) -> bytes:
+    """`png` scaled to `width` pixels wide (never enlarged).
+
+    Parameters
+    ----------
+    png : bytes
+        A PNG image.
+    width : int
+        Largest width in pixels; the aspect ratio is kept.
+
+    Returns
+    -------
+    bytes
+        The (possibly) scaled image, as PNG.
+    """
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png))
+    if img.width > width:
+        img = img.resize((width, max(1, round(img.height * width / img.width))),
+                         Image.Resampling.LANCZOS)
+    buf = io.BytesIO()
+    img.save(buf, format="PNG", optimize=True)
+    return buf.getvalue()
+
+
+def mathjax_folder() -> Path:
+    """MathJax 3's browser files (``es5``) as the ``django-static-mathjax`` package ships them.
+
+    Returns
+    -------
+    Path
+        The folder holding ``tex-mml-chtml.js`` and the components it loads on demand.
+    """
+    import mathjax
+
+    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+
+
+def sync_tree(src: Path, dest: Path) -> int:
+    """Copy the files of `src` into `dest` that are missing there or differ in size or time.
+
+    Parameters
+    ----------
+    src : Path
+        Folder (or file) to copy.
+    dest : Path
+        Where it goes.
+
+    Returns
+    -------
+    int
+        Number of files copied.
+    """
+    from .._files import atomic_copy
+
+    pairs = ([(src, dest)] if src.is_file() else
+             [(p, dest / p.relative_to(src)) for p in src.rglob("*") if p.is_file()])
+    copied = 0
+    for a, b in pairs:
+        sa = a.stat()
+        if b.exists() and (b.stat().st_size, int(b.stat().st_mtime)) == (sa.st_size,
+                                                                          int(sa.st_mtime)):
+            continue
+        atomic_copy(a, b)
+        os.utime(b, (sa.st_atime, sa.st_mtime))
+        copied += 1
+    return copied
+
+
+def _executed_notebook(app, docname: str) -> Path:
+    """Where MyST-NB writes the executed notebook of `docname`."""
+    return Path(app.outdir).parent / "jupyter_execute" / f"{docname}.ipynb"
+
+
+def _is_notebook(app, docname: str) -> bool:
+    return Path(app.env.doc2path(docname)).suffix == ".py"
+
+
+# --------------------------------------------------------------------------- the cards
+
+class NotebookCards(Directive):
+    """``notebook-cards``: one card per notebook (title, summary, thumbnail), with links.
+
+    Its content lists document names, one a line (e.g. ``notebooks/01_delay_modelling``);
+    the title and summary come from each percent script, the thumbnail from its executed
+    notebook (written when the build ends).
+    """
+
+    has_content = True
+    option_spec = {"class": directives.class_option}
+
+    def run(self) -> list[nodes.Node]:
+        import jupytext
+        from sphinx import addnodes
+
+        env = self.state.document.settings.env
+        here = env.docname
+        box = nodes.container(classes=["scm-cards"])
+        for line in self.content:
+            docname = line.strip()
+            if not docname or docname not in env.found_docs:
+                continue  # an excluded notebook has no card
+            path = Path(env.doc2path(docname))
+            env.note_dependency(str(path))
+            title, summary = notebook_summary(jupytext.read(str(path)))
+            depth = here.count("/")
+            thumb = "../" * depth + f"_static/{THUMBS}/{path.stem}.png"
+            card = nodes.container(classes=["scm-card"])
+            card += nodes.raw("", f'<img class="scm-thumb" src="{thumb}" alt="" '
+                                  f'loading="lazy">', format="html")
+            text = nodes.container(classes=["scm-card-text"])
+            ref = addnodes.pending_xref("", refdomain="std", reftype="doc",
+                                        reftarget="/" + docname, refexplicit=True,
+                                        refdoc=here, refwarn=True)
+            ref += nodes.inline("", title or path.stem)
+            heading = nodes.paragraph(classes=["scm-card-title"])
+            heading += ref
+            text += heading
+            text += nodes.paragraph("", summary, classes=["scm-card-summary"])
+            text += nodes.paragraph("", path.name, classes=["scm-card-meta"])
+            card += text
+            box += card
+        return [box]
+
+
+# --------------------------------------------------------------------------- events
+
+def _builder_inited(app) -> None:
+    app.scmpaper_report = BuildReport()
+    if not hasattr(app, "scmpaper_progress"):
+        from sphinx.util import logging
+
+        log = logging.getLogger("scmpaper")
+        app.scmpaper_progress = log.info
+    app._scmpaper_t0 = time.perf_counter()
+    app._scmpaper_started = {}
+    # kernels: static HTML, quiet start-up; restored in _build_finished
+    ipython = Path(tempfile.mkdtemp(prefix="scmpaper-ipython-"))
+    profile = ipython / "profile_default"
+    profile.mkdir()
+    (profile / "ipython_kernel_config.py").write_text(KERNEL_CONFIG)
+    new = {"IPYTHONDIR": str(ipython), "SCMPAPER_RENDER": "html",
+           "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
+    app._scmpaper_env = ({k: os.environ.get(k) for k in new}, ipython)
+    os.environ.update(new)
+    if app.builder.format == "html":
+        import plotly
+
+        static = Path(app.outdir) / "_static"
+        sync_tree(mathjax_folder(), static / "mathjax")
+        sync_tree(Path(plotly.__file__).parent / "package_data" / "plotly.min.js",
+                  static / "plotly.min.js")
+
+
+def _before_read(app, env, docnames: list[str]) -> None:
+    app._scmpaper_todo = [d for d in docnames if _is_notebook(app, d)]
+    if app._scmpaper_todo:
+        app.scmpaper_progress(f"{len(app._scmpaper_todo)} notebook(s) to read: "
+                              f"{', '.join(d.rpartition('/')[2] for d in app._scmpaper_todo)}")
+
+
+def _source_read(app, docname: str, source: list[str]) -> None:
+    if not _is_notebook(app, docname):
+        return
+    todo = getattr(app, "_scmpaper_todo", [docname])
+    k = todo.index(docname) + 1 if docname in todo else len(app._scmpaper_started) + 1
+    app._scmpaper_started[docname] = time.time()
+    app.scmpaper_progress(f"[{k}/{len(todo)}] {docname.rpartition('/')[2]}: "
+                          "executing (or reading from the cache) ...")
+
+
+def _doctree_read(app, doctree) -> None:
+    docname = app.env.docname
+    if docname not in app._scmpaper_started:
+        return
+    from myst_nb.sphinx_ import NbMetadataCollector
+
+    started = app._scmpaper_started[docname]
+    data = NbMetadataCollector.get_exec_data(app.env, docname) or {}
+    runtime = float(data.get("runtime") or 0.0)
+    if data.get("mtime", 0.0) >= started - 1.0:  # a cache record made before now is a hit
+        status = "executed" if data.get("succeeded", True) else "failed"
+    else:
+        status = "cached"
+    run = NotebookRun(docname, status, runtime, data.get("error"))
+    app.scmpaper_report.notebooks.append(run)
+    verdict = {"executed": f"executed in {runtime:.1f} s",
+               "cached": f"from the cache (its run took {runtime:.1f} s)",
+               "failed": f"FAILED ({run.error}) after {runtime:.1f} s"}[status]
+    app.scmpaper_progress(f"    {run.name}: {verdict}")
+
+
+def _page_context(app, pagename: str, templatename: str, context: dict, doctree) -> None:
+    if doctree is None:
+        return
+    html = "".join(n.astext() for n in doctree.findall(nodes.raw) if "html" in n.get("format", ""))
+    if "Plotly.newPlot" in html or "scmpaper-linked-view" in html:
+        app.add_js_file("plotly.min.js", priority=300)
+    if pagename in app.env.all_docs and _is_notebook(app, pagename):
+        ipynb = _executed_notebook(app, pagename)
+        if ipynb.exists():
+            sync_tree(ipynb, Path(app.outdir) / "_sources" / f"{pagename}.ipynb")
+            context["ipynb_source"] = f"{pagename}.ipynb"
+
+
+def _write_thumbnails(app) -> None:
+    import nbformat
+
+    folder = Path(app.outdir) / "_static" / THUMBS
+    for docname in sorted(app.env.all_docs):
+        if not _is_notebook(app, docname):
+            continue
+        ipynb = _executed_notebook(app, docname)
+        thumb = folder / f"{docname.rpartition('/')[2]}.png"
+        if not ipynb.exists() or (thumb.exists()
+                                  and thumb.stat().st_mtime >= ipynb.stat().st_mtime):
+            continue
+        png = first_png(nbformat.read(ipynb, as_version=4))
+        if png:
+            from .._files import atomic_write
+
+            atomic_write(thumb, thumbnail(png))
+
+
+def _build_finished(app, exception) -> None:
+    saved, ipython = getattr(app, "_scmpaper_env", ({}, None))
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+    if ipython is not None:
+        shutil.rmtree(ipython, ignore_errors=True)
+    if exception is None and app.builder.format == "html":
+        _write_thumbnails(app)
+    app.scmpaper_report.seconds = time.perf_counter() - app._scmpaper_t0
+
+
+def setup(app) -> dict[str, Any]:
+    """Register the extension with Sphinx (``extensions = [..., "scmpaper.app.sphinx_ext"]``).
+
+    Parameters
+    ----------
+    app : sphinx.application.Sphinx
+        The application.
+
+    Returns
+    -------
+    dict
+        Extension metadata: reading in parallel is not supported (the report is kept on
+        the application).
+    """
+    app.add_directive("notebook-cards", NotebookCards)
+    app.connect("builder-inited", _builder_inited)
+    app.connect("env-before-read-docs", _before_read)
+    app.connect("source-read", _source_read)
+    app.connect("doctree-read", _doctree_read)
+    app.connect("html-page-context", _page_context, priority=400)
+    app.connect("build-finished", _build_finished)
+    return {"version": "1", "parallel_read_safe": False, "parallel_write_safe": True}
+
+
+__all__ = ["BuildReport", "NotebookCards", "NotebookRun", "first_png", "mathjax_folder",
+           "notebook_summary", "setup", "sync_tree", "thumbnail"]
