@@ -15,7 +15,7 @@
 # %% [markdown]
 # # Section 2.1: time-delayed linear control systems
 #
-# *In one line:* the continuous time approximation of a control delay, built step by step and
+# *In one line:* The continuous time approximation of a control delay, built step by step and
 # checked against exact roots (Lambert W), exact responses and the exact stability boundary.
 #
 # Hernández et al. (2013), Sect. 2.1, remove the control delay of
@@ -73,8 +73,9 @@ print("A =\n", plant.A, "\nB =", plant.B.ravel(), "  E =", plant.E.ravel(), "  t
 # $$\mathbf z = [\mathbf x,\ u(t-\tau_N),\ u(t-\tau_{N-1}),\ \dots,\ u(t-\tau_1)].$$
 #
 # Replacing $v_\theta$ at the nodes by a difference formula over the mesh (the paper's
-# "interpolation scheme") gives $\dot{\mathbf z} = \bar{\mathbf A}\mathbf z + \bar{\mathbf B}u
-# + \bar{\mathbf E} r$. With **first order upwind** differences on a uniform mesh,
+# "interpolation scheme") gives
+# $\dot{\mathbf z} = \bar{\mathbf A}\mathbf z + \bar{\mathbf B}u + \bar{\mathbf E} r$.
+# With **first order upwind** differences on a uniform mesh,
 # $\dot s_i = \frac{N}{\tau}(s_{i-1} - s_i)$: each sample is a first order lag of the next
 # newer one, so $u \to u(t-\tau)$ is a chain of $N$ lags, $(1 + s\tau/N)^{-N}$.
 # For $N = 3$ ($\tau_i = 1/6, 1/3, 1/2$ s):

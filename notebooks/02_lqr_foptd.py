@@ -145,7 +145,7 @@ plt.show()
 # %% tags=["nbval-ignore-output"]
 shown = views.view_subset(res.pareto_front)
 views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="t_p",
-                  selected=0, t_max=3.0, title="Sect. 4.1: Pareto front (click a point)")
+                  selected=0, t_max=3.0, title="Sect. 4.1")
 
 # %% [markdown]
 # ## Fig. 3: the dominant closed-loop poles over the Pareto set

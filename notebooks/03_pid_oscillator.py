@@ -120,7 +120,7 @@ plt.show()
 # %% tags=["nbval-ignore-output"]
 shown = views.view_subset(res.pareto_front, 6000)
 views.linked_view(problem, res.pareto_set[shown], res.pareto_front[shown], color="M_p",
-                  selected=0, t_max=2.0, title="Sect. 4.2: Pareto front (click a point)")
+                  selected=0, t_max=2.0, title="Sect. 4.2")
 
 # %% [markdown]
 # ## The fine structure of the front, and where it comes from

@@ -14,7 +14,7 @@
 # %% [markdown]
 # # Beyond the paper: SCM against NSGA-II and MOEA/D at equal cost
 #
-# *In one line:* does a genetic algorithm really miss what cell mapping finds? NSGA-II and MOEA/D
+# *In one line:* Does a genetic algorithm really miss what cell mapping finds? NSGA-II and MOEA/D
 # at SCM's budgets, 10 seeds, against brute-force reference fronts.
 #
 # The paper (Hernández et al. 2013) shows what the simple cell mapping (SCM) method finds, but

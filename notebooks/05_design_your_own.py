@@ -14,7 +14,7 @@
 # %% [markdown]
 # # Design your own controller: a DC motor speed loop with four objectives
 #
-# *In one line:* the method on a plant of your own: a DC motor, a filtered PID, four objectives
+# *In one line:* The method on a plant of your own: a DC motor, a filtered PID, four objectives
 # including the phase margin, and one design chosen and checked.
 #
 # The paper's method does not care which plant or which objectives it is given: the simple
@@ -32,11 +32,14 @@
 
 # %%
 import control
+import matplotlib.pyplot as plt
 import numpy as np
 
 import scmpaper as scm
 from scmpaper.control.controllers import STRUCTURES
 from scmpaper.control.objectives import REGISTRY
+from scmpaper.show import figures
+from scmpaper.show.labels import shown
 from scmpaper.show.parallel_coordinates import parallel_coordinates
 
 J, b, K, R, L = 0.01, 0.1, 0.01, 1.0, 0.5
@@ -58,6 +61,8 @@ print("open-loop poles:", np.round(np.sort(control.poles(plant).real), 4))
 # * `u_max` $= \max |u|$: peak voltage, the price of speed;
 # * `phase_margin` $= -\mathrm{PM}$ in degrees: robustness (minimising $-\mathrm{PM}$
 #   maximises the margin), computed from $L(j\omega) = C(j\omega)P(j\omega)$ exactly.
+#   The sign is the minimisation's business: tables and figures show the margin itself,
+#   PM in degrees (`scmpaper.show.labels.shown`).
 
 # %%
 for name, (variables, note) in STRUCTURES.items():
@@ -78,7 +83,8 @@ print(problem.name, "| variables:", problem.variable_names, "| grid:", problem.d
 
 # %%
 ctms = np.array([100.0, 200.0, 10.0])
-print(dict(zip(objectives, np.round(problem.evaluate(ctms)[0], 4).tolist(), strict=True)))
+names, values = shown(objectives, problem.evaluate(ctms))
+print(dict(zip(names, np.round(values[0], 4).tolist(), strict=True)))
 
 # %% [markdown]
 # ## Solving with SCM
@@ -93,14 +99,16 @@ X, F = X[keep], F[keep]
 for r in res.rounds:
     print(f"grid {r.divisions}: {r.n_cells} cells, {r.n_pareto} Pareto cells")
 print(f"{X.shape[0]} Pareto designs from {res.n_evaluations} evaluations")
-for j, name in enumerate(objectives):
-    print(f"  {name:13s} {F[:, j].min():9.4g} .. {F[:, j].max():9.4g}")
+names, Fs = shown(objectives, F)  # the phase margin as PM [deg] > 0
+for j, name in enumerate(names):
+    print(f"  {name:13s} {Fs[:, j].min():9.4g} .. {Fs[:, j].max():9.4g}")
 
 # %% [markdown]
 # ## Decisions: a constraint, the knee, the closest-to-ideal design
 #
 # Requirements: at most 5 % overshoot, at least 45° phase margin and a loop that settles
-# well within the horizon, i.e. `M_p <= 0.05`, `phase_margin <= -45` and `ITAE <= 0.1`.
+# well within the horizon, i.e. `M_p <= 0.05`, `PM >= 45` and `ITAE <= 0.1` (a bound on the
+# phase margin may name PM itself; it is the bound `phase_margin <= -45` on the objective).
 # Among the designs that meet them:
 #
 # * the **knee point** is the design farthest from the hyperplane through the extreme
@@ -110,21 +118,23 @@ for j, name in enumerate(objectives):
 #   in objectives normalised by the front's ideal and nadir (compromise programming).
 
 # %%
-constraints = ["M_p <= 0.05", "phase_margin <= -45", "ITAE <= 0.1"]
+constraints = ["M_p <= 0.05", "PM >= 45", "ITAE <= 0.1"]
 ok = scm.constraint_mask(F, objectives, constraints)
 idx = np.flatnonzero(ok)
 print(f"{idx.size} of {F.shape[0]} designs meet {constraints}")
 knee = idx[scm.knee_point(F[idx])]
 ideal = idx[scm.closest_to_ideal(F[idx])]
 for label, i in (("knee", knee), ("closest to ideal", ideal)):
-    print(f"{label:17s} x = {np.round(X[i], 3).tolist()}  f = {np.round(F[i], 4).tolist()}")
+    print(f"{label:17s} x = {np.round(X[i], 3).tolist()}")
+    print(f"{'':17s} {dict(zip(names, np.round(Fs[i], 4).tolist(), strict=True))}")
 
 # %% [markdown]
 # ## The front in parallel coordinates
 #
 # One vertical axis per design variable and objective, one line per Pareto design. The
 # constraints are drawn as brushed ranges on their axes (drag them to explore), the knee and
-# closest-to-ideal designs are coloured.
+# closest-to-ideal designs are coloured. The bounds are given on the objectives as
+# minimised; the PM axis shows the margin itself, so its range is PM >= 45.
 
 # %% tags=["nbval-ignore-output"]
 fig = parallel_coordinates(
@@ -137,12 +147,12 @@ fig.show()
 # %% [markdown]
 # ## The linked view
 #
-# The first three objectives in 3-D, coloured by the phase margin; click a design to see
-# its step response and control signal.
+# The first three objectives in 3-D, coloured by the phase margin (PM in degrees); click a
+# design to see its step response and control signal.
 
 # %% tags=["nbval-ignore-output"]
 scm.linked_view(problem, X, F, color="phase_margin", selected=int(knee),
-                  title="DC motor, filtered PID: Pareto front")
+                  title="DC motor, filtered PID")
 
 # %% [markdown]
 # ## Checking the chosen design with python-control
@@ -168,6 +178,16 @@ print(f"phase margin  SCM {-f['phase_margin']:.2f} deg   python-control {pm:.2f}
       f"at {wgc:.2f} rad/s")
 print(f"gain margin   {'infinite' if np.isinf(gm) else round(gm, 3)}; "
       f"rise time {info['RiseTime']:.3f} s, settling time {info['SettlingTime']:.3f} s")
+
+# %% [markdown]
+# The knee design's step response and control signal, from python-control's closed loops:
+
+# %%
+y = control.step_response(T, t).outputs
+fig = figures.step_response(t, y, u, t_max=1.0, title=(
+    f"Knee design k_p = {kp:.1f}, k_i = {ki:.1f}, k_d = {kd:.2f}: "
+    f"overshoot {info['Overshoot']:.1f} %, PM = {pm:.1f} deg"))
+plt.show()
 
 # %% [markdown]
 # The same problem can be written as a TOML file and solved from the command line:

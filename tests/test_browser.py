@@ -1,21 +1,30 @@
-"""A real browser clicks a Pareto point on the rendered page and sees that design's response.
+"""A real browser reads the built book from disk: every page offline, typeset, reachable; clicks.
 
-Headless Chromium (Debian's package, /usr/bin/chromium) opens the rendered page from
-disk; every request that is not file:, data: or blob: is recorded and blocked, and the
-test fails if there is any. The click is a real mouse click: the page's own plotly
-scene projects a point to the screen, the mouse hovers there until plotly reports that
-very point under the pointer, then presses and releases. The response figure's data is
-then read back from the page and its peak compared with the design's t_p and M_p.
+Headless Chromium (Debian's package, /usr/bin/chromium) opens the book from ``file:``.
+Every request that is not file:, data: or blob: is recorded and blocked, and fails the
+test; so does any console error. On every page the maths must be typeset by the site's
+own MathJax (each ``.math`` element holds a MathJax rendering, no MathJax error, no
+``$``-delimited TeX left in the text), and every page must be reachable from the landing
+page through the sidebar.
 
-The page under test is chosen by the ``page_under_test`` fixture alone.
+On the Sect. 4.1 and 4.2 pages the linked view is clicked the way a reader clicks: the
+mouse hovers a point (the page's own plotly scene projects it to the screen, and plotly
+reports that very point under the pointer), then one plain ``mouse.click``, with no hold.
+The response figure must then show that design: its plotted peak is the design's t_p and
+M_p, computed independently by the problem's ``evaluate``. A drag that starts on a point
+rotates the scene and leaves the selection alone. Screenshots of the views are saved to
+``build/artefacts/`` (``SCMPAPER_SCREENSHOT=docs/linked-view.png`` refreshes the README's
+picture from the Sect. 4.2 one).
+
+The book is built once for the module (``scmpaper.app.book.build_book``; its execution
+cache lives in ``build/test-book/``, so a second local run executes only what changed).
 """
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
-import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,41 +32,142 @@ import pytest
 
 CHROMIUM = Path("/usr/bin/chromium")
 ROOT = Path(__file__).resolve().parents[1]
+ARTEFACTS = ROOT / "build" / "artefacts"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync",
         "--enable-unsafe-swiftshader"]  # software WebGL for the 3-D scene
+LOCAL = ("file:", "data:", "blob:", "about:")
 
 pytestmark = [
     pytest.mark.browser,
+    pytest.mark.slow,
     pytest.mark.skipif(not CHROMIUM.exists(),
                        reason="needs Debian's chromium at /usr/bin/chromium "
                               "(apt-get install chromium)"),
 ]
 
 
-@dataclass
-class PageUnderTest:
-    html: Path
-    evaluate: object  # X (n, q) -> (n, k) objectives [t_p, M_p, ...]
-    t_tol: float  # how far the drawn peak time may be from t_p (the response's sampling)
-    m_tol: float
+@pytest.fixture(scope="module")
+def site(tmp_path_factory) -> Path:
+    """The whole book, built from the repository's book/ into a temporary site folder."""
+    from scmpaper.app.book import BOOK, build_book
+
+    out = tmp_path_factory.mktemp("site")
+    report = build_book(BOOK, out, ROOT / "build" / "test-book", progress=print)
+    assert not report.failed, report.failed
+    return out
 
 
 @pytest.fixture(scope="module")
-def page_under_test(tmp_path_factory) -> PageUnderTest:
-    """The rendered page of Sect. 4.2 (notebooks/03_pid_oscillator.py), from disk.
+def browser():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=ARGS)
+        yield b
+        b.close()
 
-    Its responses are sampled every 0.01 s (2001 points over T_ss = 20 s), so the drawn
-    peak time may be one sample from t_p; M_p comes from the stored peak sample.
-    """
-    from scmpaper.app.book import render_site
-    from scmpaper.problems import pid_oscillator
 
-    out = tmp_path_factory.mktemp("site")
-    pages = render_site(ROOT / "notebooks", out, only="03_pid_oscillator",
-                        progress=lambda s: None)
-    assert not pages[0].error, pages[0].error
-    return PageUnderTest(pages[0].html, pid_oscillator().evaluate, t_tol=0.011, m_tol=2e-3)
+class Watched:
+    """A page whose off-machine requests are blocked and recorded, with its console errors."""
+
+    def __init__(self, browser, width: int = 1280, height: int = 900):
+        self.outside: list[str] = []
+        self.errors: list[str] = []
+        self.page = browser.new_page(viewport={"width": width, "height": height})
+        self.page.route("**/*", self._route)
+        self.page.on("request", lambda r: None if r.url.startswith(LOCAL)
+                     else self.outside.append(r.url))
+        self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error"
+                     else None)
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+
+    def _route(self, route):
+        if route.request.url.startswith(LOCAL):
+            route.continue_()
+        else:
+            self.outside.append(route.request.url)
+            route.abort()
+
+    def open(self, path: Path) -> None:
+        self.page.goto(path.as_uri())
+        self.page.wait_for_load_state("load")
+        # MathJax loads with "defer"; its startup promise resolves once the page is typeset
+        self.page.wait_for_function(
+            "() => !document.querySelector('.math') || "
+            "(window.MathJax && MathJax.startup && MathJax.startup.promise)", timeout=30_000)
+        self.page.evaluate("() => window.MathJax && MathJax.startup && MathJax.startup.promise"
+                           "  ? MathJax.startup.promise.then(() => true) : true")
+
+    def check_clean(self, what: str) -> None:
+        assert not self.outside, f"{what}: requests left the machine: {self.outside}"
+        assert not self.errors, f"{what}: console errors: {self.errors}"
+
+
+def _pages(site: Path) -> set[str]:
+    """The pages the book must have: one per page source in book/ (paths relative to site)."""
+    from scmpaper.app.book import BOOK
+
+    pages = {p.with_suffix(".html").name for p in BOOK.glob("*.md") if p.name != "README.md"}
+    pages |= {f"notebooks/{p.stem}.html" for p in (BOOK / "notebooks").glob("[0-9][0-9]_*.py")}
+    assert all((site / p).exists() for p in pages), sorted(p for p in pages
+                                                           if not (site / p).exists())
+    return pages
+
+
+_TEXT_OUTSIDE_CODE = """() => {
+  const main = document.querySelector('main').cloneNode(true);
+  main.querySelectorAll('pre, code, script, style, mjx-container, .cell_input, .output')
+      .forEach(e => e.remove());
+  return main.innerText;
+}"""
+
+_MATHS = """() => {
+  const m = Array.from(document.querySelectorAll('main .math'));
+  return {n: m.length, typeset: m.filter(e => e.querySelector('mjx-container')).length,
+          errors: document.querySelectorAll('mjx-merror').length};
+}"""
+
+_SIDEBAR = """() => Array.from(
+  document.querySelectorAll('.bd-sidebar-primary a.reference.internal')).map(a => a.href)"""
+
+
+def test_every_page_offline_typeset_and_reachable_through_the_sidebar(site, browser):
+    expected = _pages(site)
+    w = Watched(browser)
+    seen, todo = set(), ["index.html"]
+    while todo:
+        rel = todo.pop()
+        if rel in seen:
+            continue
+        seen.add(rel)
+        w.open(site / rel)
+        maths = w.page.evaluate(_MATHS)
+        assert maths["errors"] == 0, f"{rel}: MathJax errors"
+        assert maths["typeset"] == maths["n"], f"{rel}: {maths} (maths left untypeset)"
+        text = w.page.evaluate(_TEXT_OUTSIDE_CODE)
+        tex = re.findall(r"\$[^$\n]+\$|\\\(|\\\[", text)
+        assert not tex, f"{rel}: TeX visible in the text: {tex[:5]}"
+        if rel.startswith("notebooks/"):
+            assert maths["n"] > 0, f"{rel}: no maths typeset"
+            html = (site / rel).read_text()
+            stem = Path(rel).stem
+            assert f"_sources/notebooks/{stem}.py" in html, f"{rel}: no link to its source"
+            assert f"_sources/notebooks/{stem}.ipynb" in html, f"{rel}: no .ipynb download"
+            assert (site / "_sources" / "notebooks" / f"{stem}.ipynb").exists()
+            assert w.page.locator(".prev-next-area a").count() >= 1, f"{rel}: no prev/next"
+            toc = w.page.locator(".bd-sidebar-secondary .toc-entry a").count()
+            assert toc >= 2, f"{rel}: no table of contents of the page"
+        for href in w.page.evaluate(_SIDEBAR):
+            if href.startswith("file:"):
+                target = Path(href.split("#")[0][len("file://"):]).resolve()
+                todo.append(target.relative_to(site.resolve()).as_posix())
+        w.check_clean(rel)
+    assert expected <= seen, f"not reachable from the landing page: {sorted(expected - seen)}"
+    index = (site / "index.html").read_text()
+    for rel in expected - {"index.html", "differences.html"}:  # a card per notebook
+        assert f'href="{rel}"' in index and f"_static/thumbs/{Path(rel).stem}.png" in index
+        assert (site / "_static" / "thumbs" / f"{Path(rel).stem}.png").stat().st_size > 2000
+    w.page.close()
 
 
 # Screen position (CSS px) of every point of the first linked view's scatter, projected
@@ -81,84 +191,113 @@ _PROJECT = """
                   i === j ? Infinity : Math.hypot(a[0] - b[0], a[1] - b[1]))));
   window.__hovered = null;
   gd.on('plotly_hover', ev => { window.__hovered = ev.points[0].pointNumber; });
-  return {id: root.id, pts: pts, gap: gap};
+  gd.on('plotly_unhover', () => { window.__hovered = null; });
+  const top = document.querySelector('header') ? document.querySelector('header')
+      .getBoundingClientRect().bottom : 0;
+  return {id: root.id, pts: pts, gap: gap, top: top,
+          box: [rect.left, rect.top, rect.right, rect.bottom],
+          selected: root.dataset.selected};
 }
 """
 
+_RESPONSE = """(id) => { const gd = document.getElementById(id + '-response');
+  return {x: Array.from(gd.data[0].x), y: Array.from(gd.data[0].y),
+          u: Array.from(gd.data[2].y), X: gd.parentNode.scmpaper.store.X,
+          title: gd.layout.title.text}; }"""
 
-def test_click_a_point_shows_its_response_offline(page_under_test, tmp_path):
-    sync_api = pytest.importorskip("playwright.sync_api")
-    page_file = page_under_test.html
-    outside: list[str] = []
 
-    def route(r):
-        url = r.request.url
-        if url.startswith(("file:", "data:", "blob:")):
-            r.continue_()
-        else:
-            outside.append(url)
-            r.abort()
+def _hover(page, geo, i) -> bool:
+    """Move the mouse onto point i; True once plotly reports that point under the pointer."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
-    t0 = time.perf_counter()
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
-            page.route("**/*", route)
-            page.on("request", lambda req: None if req.url.startswith(
-                ("file:", "data:", "blob:")) else outside.append(req.url))
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(page_file.as_uri())
-            page.wait_for_selector(".scmpaper-linked-view[data-ready='1']", timeout=20_000)
-            view = page.locator(".scmpaper-linked-view").first
-            view.scroll_into_view_if_needed()
-            page.wait_for_timeout(500)
-            geo = page.evaluate(_PROJECT)
-            pts, gap = np.array(geo["pts"]), np.array(geo["gap"])
-            # the most isolated points first: nothing else can be under the pointer
-            candidates = [int(i) for i in np.argsort(-gap)[:12]]
-            chosen = None
-            for i in candidates:
-                x, y = pts[i]
-                page.mouse.move(x - 30, y - 30)
-                page.mouse.move(x, y, steps=4)
-                try:
-                    page.wait_for_function(f"window.__hovered === {i}", timeout=1500)
-                except sync_api.TimeoutError:
-                    continue
-                page.mouse.down()
-                page.wait_for_timeout(80)
-                page.mouse.up()
-                page.wait_for_function(
-                    f"document.getElementById('{geo['id']}').dataset.selected === '{i}'",
-                    timeout=3000)
-                chosen = i
-                break
-            assert chosen is not None, "no point could be hovered with the real mouse"
-            resp = page.evaluate(
-                f"""() => {{ const gd = document.getElementById('{geo["id"]}-response');
-                    return {{x: Array.from(gd.data[0].x), y: Array.from(gd.data[0].y),
-                             u: Array.from(gd.data[2].y), X: gd.parentNode.scmpaper.store.X,
-                             title: gd.layout.title.text}}; }}""")
-            page.mouse.move(5, 5)
-            shot = tmp_path / "linked-view.png"
-            view.screenshot(path=str(shot))
-            if os.environ.get("SCMPAPER_SCREENSHOT"):  # refresh the README's picture
-                shutil.copy(shot, os.environ["SCMPAPER_SCREENSHOT"])
-        finally:
-            browser.close()
-    elapsed = time.perf_counter() - t0
+    x, y = geo["pts"][i]
+    page.mouse.move(x - 30, y - 30)
+    page.mouse.move(x, y, steps=4)
+    try:
+        page.wait_for_function(f"window.__hovered === {i}", timeout=1500)
+    except PlaywrightTimeout:
+        return False
+    return True
 
-    assert not outside, f"requests left the machine: {outside}"
-    assert not errors, errors
+
+def _candidates(geo, n=15):
+    """The most isolated points inside the visible part of the scene, best first."""
+    pts, gap = np.array(geo["pts"]), np.array(geo["gap"])
+    left, top, right, bottom = geo["box"]
+    inside = ((pts[:, 0] > left + 10) & (pts[:, 0] < right - 60)
+              & (pts[:, 1] > max(top, geo["top"]) + 40) & (pts[:, 1] < bottom - 10))
+    order = [int(i) for i in np.argsort(-gap) if inside[i] and str(i) != geo["selected"]]
+    return order[:n]
+
+
+@pytest.mark.parametrize("page_name, problem_name, t_tol, m_tol", [
+    # Sect. 4.1: a digital loop, sampled every 0.05 s; the page draws the samples themselves
+    ("02_lqr_foptd", "lqr_foptd", 1e-6, 2e-4),
+    # Sect. 4.2: drawn from 2001 samples over T_ss = 20 s (the peak sample is the response's
+    # own, within one sample of t_p); M_p comes from the stored peak sample
+    ("03_pid_oscillator", "pid_oscillator", 0.011, 2e-3),
+])
+def test_hover_then_plain_click_shows_that_design_and_a_drag_does_not(
+        site, browser, page_name, problem_name, t_tol, m_tol):
+    import scmpaper.problems
+
+    problem = getattr(scmpaper.problems, problem_name)()
+    w = Watched(browser)
+    w.open(site / "notebooks" / f"{page_name}.html")
+    page = w.page
+    page.wait_for_selector(".scmpaper-linked-view[data-ready='1']", timeout=30_000)
+    view = page.locator(".scmpaper-linked-view").first
+    view.scroll_into_view_if_needed()
+    page.evaluate("document.querySelector('.scmpaper-linked-view').scrollIntoView("
+                  "{block: 'center'})")
+    page.wait_for_timeout(500)
+    geo = page.evaluate(_PROJECT)
+    before = page.evaluate(_RESPONSE, geo["id"])
+
+    chosen = None
+    for i in _candidates(geo):
+        if not _hover(page, geo, i):
+            continue
+        x, y = geo["pts"][i]
+        page.mouse.click(x, y)  # press and release at once: no hold
+        page.wait_for_function(
+            f"document.getElementById('{geo['id']}').dataset.selected === '{i}'", timeout=3000)
+        chosen = i
+        break
+    assert chosen is not None, "no point could be hovered with the real mouse"
+    resp = page.evaluate(_RESPONSE, geo["id"])
+    assert resp["title"] != before["title"]
     x = np.asarray(resp["X"][chosen])
-    tp, mp = page_under_test.evaluate(x[None, :])[0][:2]
+    tp, mp = problem.evaluate(x[None, :])[0][:2]
     t, y = np.asarray(resp["x"]), np.asarray(resp["y"])
     j = int(np.argmax(y))
-    assert abs(t[j] - tp) <= page_under_test.t_tol, (t[j], tp)
-    assert max(0.0, y[j] - 1.0) == pytest.approx(mp, abs=page_under_test.m_tol)
+    assert abs(t[j] - tp) <= t_tol, (t[j], tp)
+    assert max(0.0, y[j] - 1.0) == pytest.approx(mp, abs=m_tol)
     assert len(resp["u"]) > 10 and np.all(np.isfinite(resp["u"]))
     assert f"{x[0]:.4g}" in resp["title"]
+    page.mouse.move(5, 5)
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    shot = ARTEFACTS / f"linked-view-{page_name}.png"
+    view.screenshot(path=str(shot))
     assert shot.stat().st_size > 10_000
-    print(f"browser part: {elapsed:.1f} s, clicked point {chosen}")
+    if page_name == "03_pid_oscillator" and os.environ.get("SCMPAPER_SCREENSHOT"):
+        shutil.copy(shot, os.environ["SCMPAPER_SCREENSHOT"])  # refresh the README's picture
+
+    # a drag that starts on another point rotates the scene and selects nothing
+    camera = page.evaluate(f"document.getElementById('{geo['id']}-scatter')"
+                           "._fullLayout.scene.camera.eye")
+    geo = page.evaluate(_PROJECT)
+    other = next(i for i in _candidates(geo) if i != chosen and _hover(page, geo, i))
+    x0, y0 = geo["pts"][other]
+    page.mouse.down()
+    page.mouse.move(x0 + 60, y0 + 15, steps=12)
+    page.mouse.up()
+    page.wait_for_timeout(400)
+    assert page.evaluate(f"document.getElementById('{geo['id']}').dataset.selected") == \
+        str(chosen)
+    assert page.evaluate(_RESPONSE, geo["id"])["title"] == resp["title"]
+    moved = page.evaluate(f"document.getElementById('{geo['id']}-scatter')"
+                          "._fullLayout.scene.camera.eye")
+    assert moved != camera, "the drag did not rotate the scene"
+    w.check_clean(page_name)
+    page.close()

@@ -86,10 +86,16 @@ def test_fig8_peak_time_and_overshoot_match_paper():
 def test_fig8_iae_is_about_one_percent_below_paper():
     # Fig. 8 prints e_IAE = 0.2774. The exact integral (16) over [0, 20] s is 0.2740:
     # 1.2 % lower. A slow closed-loop pole near -0.07 leaves a long small error tail, so
-    # the value depends on T_ss and on the quadrature the authors used (NOTES.md).
-    iae = objectives(pid_loops(FIG8))[0, 2]
+    # the value depends on T_ss: the paper's number is (16) over about 20.7 s.
+    loops = pid_loops(FIG8)
+    iae = objectives(loops)[0, 2]
     assert 0.273 < iae < 0.275
     assert 0.005 < (0.2774 - iae) / 0.2774 < 0.02
+    slow = np.linalg.eigvals(loops.A[0])
+    assert np.min(np.abs(slow.real)) == pytest.approx(0.0705, abs=5e-4)
+    horizon = scipy.optimize.brentq(lambda T: objectives(loops, t_final=T)[0, 2] - 0.2774,
+                                    19.0, 22.0, xtol=1e-3)
+    assert 20.5 < horizon < 20.8  # a 3 % longer horizon accounts for the 1.2 %
 
 
 def test_fig8_against_scipy_quad_and_optimize():

@@ -1,92 +1,188 @@
-"""The offline site: index, notebook page, thumbnail, no network reference, atomic writes."""
+"""The book build on a small book: pages, offline assets, downloads, cards, the execution cache.
+
+The small book uses the repository's own ``book/conf.py`` with two demo notebooks
+(``tests/data/demo_*.py``), so each build takes seconds. The cache checks read the build's
+report (:class:`scmpaper.app.sphinx_ext.BuildReport`: per notebook read, executed or taken
+from jupyter-cache), never timings.
+"""
 
 from __future__ import annotations
 
+import json
 import re
+import shutil
 from pathlib import Path
 
 import pytest
 
-from scmpaper.app import book as render
-from scmpaper.app import cli
+from scmpaper.app import book, cli
+from scmpaper.app.sphinx_ext import THUMB_WIDTH, notebook_summary
 
 DATA = Path(__file__).parent / "data"
+NOTEBOOKS = ("demo_linked_view", "demo_maths")
 # src / href of script and link tags that point off the machine (absolute or protocol-relative)
-REMOTE = re.compile(r"<(?:script|link)\b[^>]*\b(?:src|href)\s*=\s*[\"']?\s*(?:https?:)?//", re.I)
+REMOTE = re.compile(r"<(?:script|link|img)\b[^>]*\b(?:src|href)\s*=\s*[\"']?\s*(?:https?:)?//",
+                    re.I)
+
+# any URL of a content delivery network, wherever it appears (a script may build a tag)
+CDN = re.compile(r"(?:https?:)?//[a-z0-9-]*(?:cdn|unpkg|jsdelivr)[a-z0-9.-]*\.[a-z]{2,}/", re.I)
+
+pytestmark = pytest.mark.slow
+
+
+def small_book(folder: Path) -> Path:
+    """A book source folder: the real conf.py, a landing page with cards, two notebooks."""
+    src = folder / "src"
+    (src / "notebooks").mkdir(parents=True)
+    shutil.copy(book.BOOK / "conf.py", src / "conf.py")
+    shutil.copytree(book.BOOK / "_static", src / "_static")
+    for name in NOTEBOOKS:
+        shutil.copy(DATA / f"{name}.py", src / "notebooks" / f"{name}.py")
+    docs = "\n".join(f"notebooks/{n}" for n in NOTEBOOKS)
+    (src / "index.md").write_text(f"# Small book\n\n```{{notebook-cards}}\n{docs}\n```\n\n"
+                                  f"```{{toctree}}\n:hidden:\n\n{docs}\n```\n")
+    return src
 
 
 @pytest.fixture(scope="module")
-def site(tmp_path_factory):
-    out = tmp_path_factory.mktemp("site")
+def built(tmp_path_factory):
+    root = tmp_path_factory.mktemp("book")
+    src, site, build = small_book(root), root / "site", root / "build"
     lines: list[str] = []
-    assert cli.main(["render", "--notebooks", str(DATA), "--out", str(out),
-                     "--only", "demo_*"]) == 0
-    return out, lines
+    report = book.build_book(src, site, build, progress=lines.append)
+    return src, site, build, report, lines
 
 
-def test_index_links_the_notebook_with_summary_and_thumbnail(site):
-    out, _ = site
-    index = (out / "index.html").read_text()
-    assert 'href="demo_linked_view.html"' in index
-    assert "Demo: a linked view of step responses" in index  # first heading
-    assert "A tiny notebook for the renderer" in index  # first paragraph
-    assert re.search(r"executed in \d+\.\d s", index)
-    thumb = out / "_static" / "demo_linked_view.png"
-    assert f'src="_static/{thumb.name}"' in index
-    from PIL import Image
-
-    with Image.open(thumb) as img:
-        assert img.format == "PNG" and img.width <= render.THUMB_WIDTH
-
-
-def test_notebook_page_has_static_figure_and_linked_view(site):
-    out, _ = site
-    page = (out / "demo_linked_view.html").read_text()
-    assert "data:image/png;base64," in page  # the matplotlib figure, inline
-    assert 'class="scmpaper-linked-view"' in page  # the view as HTML, not a widget
-    assert "application/vnd.jupyter.widget-view+json" not in page
-    assert '<script src="_static/plotly.min.js"></script>' in page
-    assert (out / "_static" / "plotly.min.js").stat().st_size > 1_000_000
-    assert len(page.encode()) < 5_000_000
+def test_first_build_executes_every_notebook_and_reports_progress(built):
+    _, site, build, report, lines = built
+    assert sorted(report.executed) == sorted(NOTEBOOKS)
+    assert not report.failed
+    assert all(r.seconds > 0 for r in report.notebooks)
+    # one line as each notebook starts and one as it ends
+    for name in NOTEBOOKS:
+        assert any(name in line and "executing" in line for line in lines), lines
+        assert any(name in line and "executed in" in line for line in lines), lines
+    saved = json.loads((build / "report.json").read_text())
+    assert sorted(r["docname"] for r in saved["notebooks"]) == [f"notebooks/{n}"
+                                                                for n in NOTEBOOKS]
+    assert (site / "index.html").exists()
 
 
-def test_no_file_references_the_network(site):
-    out, _ = site
-    for path in out.rglob("*.html"):
+def test_pages_load_nothing_from_the_network(built):
+    _, site, _, _, _ = built
+    pages = list(site.rglob("*.html"))
+    assert len(pages) >= 3
+    for path in pages:
         text = path.read_text()
         assert not REMOTE.findall(text), (path, REMOTE.findall(text)[:3])
-        assert "cdnjs" not in text and "unpkg" not in text and "cdn.plot.ly" not in text
-    assert not list(out.rglob(".*.tmp*"))  # no temporary file left behind
+        assert not CDN.search(text), (path, CDN.findall(text)[:3])
+    assert (site / "_static" / "plotly.min.js").stat().st_size > 1_000_000
+    assert (site / "_static" / "mathjax" / "tex-mml-chtml.js").exists()
+    assert (site / "_static" / "mathjax" / "input" / "tex" / "extensions" / "boldsymbol.js"
+            ).exists()  # loaded on demand
+    assert not list(site.rglob(".*.tmp*"))  # no temporary file left behind
 
 
-def test_summary_of_a_notebook():
-    nb = render.read_notebook(DATA / "demo_linked_view.py")
-    title, summary = render.notebook_summary(nb)
-    assert title == "Demo: a linked view of step responses"
-    assert summary.startswith("A tiny notebook")
+def test_notebook_page_has_the_linked_view_maths_and_downloads(built):
+    _, site, _, _, _ = built
+    page = (site / "notebooks" / "demo_linked_view.html").read_text()
+    assert 'class="scmpaper-linked-view"' in page  # the view as HTML, not a widget
+    assert "application/vnd.jupyter.widget-view+json" not in page
+    assert page.count("_static/plotly.min.js") == 1  # plotly.js once, from the site
+    assert re.search(r'<img[^>]+src="\.\./_images/[^"]+\.png"', page)  # the matplotlib figure
+    # the downloads: the percent script and the executed notebook
+    assert "../_sources/notebooks/demo_linked_view.py" in page
+    assert "../_sources/notebooks/demo_linked_view.ipynb" in page
+    assert (site / "_sources" / "notebooks" / "demo_linked_view.py").read_text() == (
+        DATA / "demo_linked_view.py").read_text()
+    executed = json.loads((site / "_sources" / "notebooks" / "demo_linked_view.ipynb"
+                           ).read_text())
+    assert any(c.get("outputs") for c in executed["cells"] if c["cell_type"] == "code")
+    maths = (site / "notebooks" / "demo_maths.html").read_text()
+    assert r"\tag{7}" in maths and "mathjax/tex-mml-chtml.js" in maths
+    assert "Plotly.newPlot" in maths and "_static/plotly.min.js" in maths
+    # a page without plotly figures does not load plotly.js
+    assert "plotly.min.js" not in (site / "index.html").read_text()
+
+
+def test_landing_page_has_a_card_per_notebook(built):
+    _, site, _, _, _ = built
+    index = (site / "index.html").read_text()
+    for name in NOTEBOOKS:
+        assert f'href="notebooks/{name}.html"' in index
+        assert f'src="_static/thumbs/{name}.png"' in index
+    assert "Demo: a linked view of step responses" in index  # the title
+    assert "A tiny notebook for the renderer" in index  # the lead paragraph
+    assert "A second tiny notebook" in index  # capitalised
+    from PIL import Image
+
+    with Image.open(site / "_static" / "thumbs" / "demo_linked_view.png") as img:
+        assert img.format == "PNG" and img.width <= THUMB_WIDTH
+
+
+def test_unchanged_rebuild_executes_nothing_and_a_code_edit_only_that_notebook(built):
+    src, site, build, _, _ = built
+    again = book.build_book(src, site, build, progress=lambda s: None)
+    assert again.executed == [] and again.notebooks == []  # nothing read, nothing run
+    # a markdown edit: the page is read again, its outputs come from the cache
+    script = src / "notebooks" / "demo_maths.py"
+    script.write_text(script.read_text().replace("for $K = 1$.", "for $K = 1$ (edited)."))
+    md = book.build_book(src, site, build, progress=lambda s: None)
+    assert [(r.name, r.status) for r in md.notebooks] == [("demo_maths", "cached")]
+    assert md.executed == []
+    assert "(edited)" in (site / "notebooks" / "demo_maths.html").read_text()
+    # a code edit: that notebook, and only that one, is executed
+    script.write_text(script.read_text().replace("zeta = 0.5", "zeta = 0.50"))
+    code = book.build_book(src, site, build, progress=lambda s: None)
+    assert code.executed == ["demo_maths"]
+    assert "zeta = 0.50" in (site / "notebooks" / "demo_maths.html").read_text()
+
+
+def test_a_changed_package_executes_every_notebook_again(built):
+    src, site, build, _, _ = built
+    (build / "package.sha256").write_text("0" * 64 + "\n")  # as if the package had changed
+    lines: list[str] = []
+    report = book.build_book(src, site, build, progress=lines.append)
+    assert sorted(report.executed) == sorted(NOTEBOOKS)
+    assert any("package changed" in line for line in lines)
+    assert (build / "package.sha256").read_text().strip() == book.package_fingerprint()
+
+
+def test_render_command(built, tmp_path, capsys):
+    src, _, _, _, _ = built
+    site = tmp_path / "site"
+    status = cli.main(["render", "--source", str(src), "--out", str(site),
+                       "--build", str(tmp_path / "build")])
+    out = capsys.readouterr().out
+    assert status == 0, out
+    assert "[1/2] demo_linked_view" in out and "2 notebook(s) executed" in out
+    assert (site / "notebooks" / "demo_maths.html").exists()
 
 
 def test_bad_arguments(tmp_path, capsys):
-    with pytest.raises(ValueError, match="notebooks"):
-        render.find_notebooks(tmp_path / "missing")
-    assert cli.main(["render", "--notebooks", str(DATA), "--out", str(tmp_path),
-                     "--only", "nothing*"]) == 2
-    assert "no notebooks" in capsys.readouterr().err
+    assert cli.main(["render", "--source", str(tmp_path), "--out", str(tmp_path / "s")]) == 2
+    assert "conf.py" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="out must be a site folder"):
+        book.build_book(book.BOOK, book.BOOK.parent, tmp_path / "build")
+    with pytest.raises(ValueError, match="out must be a site folder"):
+        book.sync_site(tmp_path, book.BOOK)
 
 
-def test_atomic_write_replaces_whole_file(tmp_path):
-    target = tmp_path / "a.html"
-    render.atomic_write(target, "old")
-    render.atomic_write(target, "new")
-    assert target.read_text() == "new"
-    assert [p.name for p in tmp_path.iterdir()] == ["a.html"]
+def test_sync_site_removes_what_the_build_no_longer_has(tmp_path):
+    html, out = tmp_path / "html", tmp_path / "out"
+    (html / "a").mkdir(parents=True)
+    (html / "a" / "page.html").write_text("new")
+    (out / "old").mkdir(parents=True)
+    (out / "old" / "gone.html").write_text("stale")
+    assert book.sync_site(html, out) == (1, 1)
+    assert (out / "a" / "page.html").read_text() == "new"
+    assert not (out / "old").exists()
+    assert book.sync_site(html, out) == (0, 0)  # nothing to do the second time
 
 
 def test_summary_is_the_lead_paragraph_without_its_marker():
     import nbformat
 
-    from scmpaper.app.book import notebook_summary
-
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(
         "# Title\n\n*In one line:* the short\nstory.\n\nLonger text.")])
-    assert notebook_summary(nb) == ("Title", "the short story.")
+    assert notebook_summary(nb) == ("Title", "The short story.")

@@ -82,7 +82,10 @@ def constraint_mask(F: np.ndarray, names: Sequence[str],
     constraints : mapping or sequence
         ``{"M_p": 0.05}`` means ``M_p <= 0.05`` (upper bounds, as objectives are
         minimised); or a sequence of strings ``"M_p <= 0.05"`` / tuples
-        ``("phase_margin", "<=", -45.0)``.
+        ``("phase_margin", "<=", -45.0)``. A bound may also name the quantity a reader
+        knows in place of its minimised stand-in (``"PM >= 45"`` for
+        ``"phase_margin <= -45"``; the ``shown`` name and ``sign`` of
+        :data:`scmpaper.control.objectives.REGISTRY`).
 
     Returns
     -------
@@ -97,13 +100,25 @@ def constraint_mask(F: np.ndarray, names: Sequence[str],
              [parse_constraint(c) if isinstance(c, str) else tuple(c) for c in constraints])
     mask = np.ones(F.shape[0], dtype=bool)
     for name, op, value in items:
-        if name not in names:
-            raise ValueError(f"constraint on unknown objective {name!r}; objectives are {names}")
         if op not in _OPS:
             raise ValueError(f"constraint operator must be one of {_OPS}; got {op!r}")
+        if name not in names:
+            name, op, value = _as_objective(name, op, value, names)
         col = F[:, names.index(name)]
         mask &= (col <= value) if op == "<=" else (col >= value)
     return mask
+
+
+def _as_objective(name: str, op: str, value: float,
+                  names: list[str]) -> tuple[str, str, float]:
+    """A bound on a quantity (``PM >= 45``) as the bound on its objective (``-PM <= -45``)."""
+    from ..control.objectives import REGISTRY
+
+    for o in REGISTRY.values():
+        if o.shown == name and o.name in names:
+            flip = o.sign < 0
+            return o.name, ({"<=": ">=", ">=": "<="}[op] if flip else op), o.sign * value
+    raise ValueError(f"constraint on unknown objective {name!r}; objectives are {names}")
 
 
 def _normalised(F: np.ndarray) -> np.ndarray:

@@ -237,7 +237,8 @@ def table_sect41(run: Run) -> list[Row]:
         ("Pareto cells", ref["pareto_cells"], run.result.pareto_set.shape[0],
          "brute force over the 6,000 centres finds the same count: the paper's 1,198 are not "
          "all non-dominated"),
-        ("Fig. 4 k_x from its weights", ref["fig4_k_x"], k4, "same model (NOTES.md)"),
+        ("Fig. 4 k_x from its weights", ref["fig4_k_x"], k4,
+         "same model: ZOH, 10-sample shift register, discrete LQR"),
         ("Fig. 4 t_p [s]", ref["fig4_t_p"], f4[0], ""),
         ("Fig. 4 M_p [%]", ref["fig4_M_p_percent"], 100 * f4[1], "paper's M_p is in percent"),
         ("Fig. 4 e_IAE", ref["fig4_e_IAE"], f4[2],
@@ -275,7 +276,7 @@ def table_sect42(run: Run) -> list[Row]:
         ("Fig. 8 t_p [s]", ref["fig8_t_p"], f8[0], "exact peak of the closed-form response"),
         ("Fig. 8 M_p", ref["fig8_M_p"], f8[1], "peak stays below the reference"),
         ("Fig. 8 e_IAE", ref["fig8_e_IAE"], f8[2],
-         "ours is the exact integral (16); slow pole near -0.07 makes it sensitive to quadrature"),
+         "ours is (16) over T_ss = 20 s; a slow pole at -0.07: (16) is 0.2774 over 20.7 s"),
         ("Fig. 8 design [kp,ki,kd]", g8, x_best,
          "ours: smallest e_IAE in our Pareto set, 6x below the paper's, near k_p = 50"),
         ("objectives of that design", (ref["fig8_t_p"], ref["fig8_M_p"], ref["fig8_e_IAE"]),

@@ -25,6 +25,16 @@ def _label(name: str) -> str:
     return LABELS.get(name, name)
 
 
+def _tick_chars(ticks: np.ndarray) -> int:
+    """Characters of the longest tick label matplotlib's default formatter writes."""
+    from matplotlib.ticker import ScalarFormatter
+
+    f = ScalarFormatter()
+    f.create_dummy_axis()
+    f.set_locs(ticks)
+    return max((len(f(t)) for t in ticks), default=0)
+
+
 def scatter3d(points: np.ndarray, names: Sequence[str], *, color: np.ndarray | None = None,
               color_name: str | None = None, title: str = "", size: float = 4.0,
               ax=None) -> Figure:
@@ -65,10 +75,11 @@ def scatter3d(points: np.ndarray, names: Sequence[str], *, color: np.ndarray | N
     else:
         fig = ax.figure
     sc = ax.scatter(*points.T, c=color, s=size, cmap="viridis", depthshade=False)
-    ax.set_xlabel(_label(names[0]))
-    ax.set_ylabel(_label(names[1]))
-    ax.set_zlabel(_label(names[2]))
-    fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.12, label=_label(color_name or ""))
+    ax.set_xlabel(_label(names[0]), labelpad=8)
+    ax.set_ylabel(_label(names[1]), labelpad=8)
+    # the z tick labels can be wide (0.0116): the z label keeps clear of them
+    ax.set_zlabel(_label(names[2]), labelpad=6 + 2 * _tick_chars(ax.get_zticks()))
+    fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.16, label=_label(color_name or ""))
     ax.set_title(title)
     return fig
 

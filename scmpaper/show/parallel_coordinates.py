@@ -2,7 +2,8 @@
 
 The figure of the decision helpers of :mod:`scmpaper.evaluation.decision`: constraints
 are brushed ranges on their axes, chosen designs (the knee, the closest to the ideal) get
-their own colour.
+their own colour. Objectives are shown as the quantities a reader knows
+(:mod:`scmpaper.show.labels`): the ``phase_margin`` axis is PM in degrees, positive.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .._checks import as_front
+from .labels import shown, shown_sign
 
 
 def parallel_coordinates(front: np.ndarray, names: Sequence[str], *,
@@ -38,12 +40,15 @@ def parallel_coordinates(front: np.ndarray, names: Sequence[str], *,
         Column to colour the lines by (default: the last objective). Ignored when
         `marks` is given.
     constraints : mapping, optional
-        Upper bounds ``{"M_p": 0.05}``: shown as brushed ranges on their axes, so the
-        lines outside are greyed out (and the range can be dragged in the figure).
+        Upper bounds on the objectives as minimised, ``{"M_p": 0.05}``: shown as brushed
+        ranges on their axes, so the lines outside are greyed out (and the range can be
+        dragged in the figure). A bound on a negated quantity is drawn on the quantity's
+        axis: ``{"phase_margin": -45}`` is the range PM >= 45 on the PM axis.
     marks : mapping of label to index, optional
         Designs to emphasise (e.g. ``{"knee": 12}``): they get their own colour, the
         rest of the front is grey.
     title : str, optional
+        Figure title; default ``"Pareto front, <m> designs"``.
 
     Returns
     -------
@@ -62,17 +67,22 @@ def parallel_coordinates(front: np.ndarray, names: Sequence[str], *,
             raise ValueError("pareto_set needs variable_names and shape (m, q) matching front")
         cols += list(X.T)
         labels += list(variable_names)
-    cols += list(F.T)
-    labels += names
+    n_var = len(labels)
+    readable, Fs = shown(names, F)
+    cols += list(Fs.T)
+    labels += readable
     constraints = dict(constraints or {})
     unknown = sorted(set(constraints) - set(names))
     if unknown:
         raise ValueError(f"constraints on unknown objective(s) {unknown}; objectives are {names}")
     dims = []
-    for label, col in zip(labels, cols, strict=True):
+    for j, (label, col) in enumerate(zip(labels, cols, strict=True)):
         d = dict(label=label, values=col)
-        if label in constraints and label in names:
-            d["constraintrange"] = [float(col.min()), float(constraints[label])]
+        name = names[j - n_var] if j >= n_var else None
+        if name in constraints:
+            bound = shown_sign(name) * float(constraints[name])
+            d["constraintrange"] = ([float(col.min()), bound] if shown_sign(name) > 0
+                                    else [bound, float(col.max())])
         dims.append(d)
     if marks:
         for lab, i in marks.items():
@@ -92,13 +102,16 @@ def parallel_coordinates(front: np.ndarray, names: Sequence[str], *,
                                   ticktext=["front", *marks.keys()], len=0.6))
     else:
         color = color or names[-1]
-        if color not in labels:
-            raise ValueError(f"color must be one of {labels}; got {color!r}")
-        line = dict(color=cols[labels.index(color)], colorscale="Viridis", showscale=True,
-                    colorbar=dict(title=dict(text=color)))
+        keys = labels[:n_var] + names
+        if color not in keys:
+            raise ValueError(f"color must be one of {keys}; got {color!r}")
+        line = dict(color=cols[keys.index(color)], colorscale="Viridis", showscale=True,
+                    colorbar=dict(title=dict(text=labels[keys.index(color)])))
     fig = go.Figure(go.Parcoords(line=line, dimensions=dims))
-    fig.update_layout(title=title or f"Pareto front, {F.shape[0]} designs", height=420,
-                      margin=dict(l=60, r=60, t=70, b=30))
+    # the axis labels sit above the axes, in the top margin: the title goes above them
+    fig.update_layout(title=dict(text=title or f"Pareto front, {F.shape[0]} designs",
+                                 y=0.98, yanchor="top", x=0.01, xanchor="left"),
+                      height=440, margin=dict(l=60, r=80, t=110, b=30))
     return fig
 
 

@@ -69,8 +69,10 @@
   payload.scatter.layout.width = size.sc; payload.scatter.layout.height = size.h;
   payload.response.layout.width = size.rs; payload.response.layout.height = size.h;
   var spaces = ["front", "set"];
-  payload.scatter.layout.updatemenus = [{type: "buttons", direction: "right", x: 1, y: 1.0,
-    xanchor: "right", yanchor: "bottom", active: spaces.indexOf(S.space), showactive: true,
+  // the space buttons under the title, on the left; plotly's mode bar keeps the top right
+  payload.scatter.layout.margin.t = 80;
+  payload.scatter.layout.updatemenus = [{type: "buttons", direction: "right", x: 0, y: 1.0,
+    xanchor: "left", yanchor: "bottom", active: spaces.indexOf(S.space), showactive: true,
     pad: {t: 0, b: 4}, font: {size: 11},
     buttons: spaces.map(function (s) {
       return {label: s === "front" ? "Pareto front" : "Pareto set", method: "skip", args: [s]};
@@ -84,8 +86,11 @@
   // commit after plotly's own mouse-up handling, not inside it (its redraw would re-emit)
   function later(i) { setTimeout(function () { if (i !== state.selected) commit(i); }, 0); }
   Promise.all([
-    P.newPlot(sc, payload.scatter.data, payload.scatter.layout, {responsive: false}),
-    P.newPlot(rs, payload.response.data, payload.response.layout, {responsive: false})
+    P.newPlot(sc, payload.scatter.data, payload.scatter.layout,
+              {responsive: false, displaylogo: false,
+               modeBarButtonsToRemove: ["resetCameraLastSave3d", "hoverClosest3d"]}),
+    P.newPlot(rs, payload.response.data, payload.response.layout,
+              {responsive: false, displaylogo: false})
   ]).then(function () {
     sc.addEventListener("pointerdown", function (e) {
       down = {x: e.clientX, y: e.clientY, hovered: hovered}; pending = null;
