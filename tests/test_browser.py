@@ -55,6 +55,7 @@ def site(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("site")
     report = build_book(BOOK, out, ROOT / "build" / "test-book", progress=print)
     assert not report.failed, report.failed
+    assert not report.warnings, report.warnings  # broken links, bad markup, ...
     return out
 
 

@@ -76,3 +76,27 @@ def test_parallel_coordinates_figure():
     assert list(np.asarray(trace.line.color)).count(1.0) == 1
     with pytest.raises(ValueError, match="finite"):
         parallel_coordinates(np.array([[np.inf, 1.0]]), ["a", "b"])
+
+
+def test_a_bound_may_name_the_quantity_a_reader_knows():
+    """``PM >= 45`` is the bound ``phase_margin <= -45`` on the minimised objective (-PM)."""
+    F = np.array([[0.0, 0.01, -50.0], [1.0, 0.2, -60.0], [2.0, 0.04, -30.0]])
+    names = ("t_s", "M_p", "phase_margin")
+    np.testing.assert_array_equal(decision.constraint_mask(F, names, ["PM >= 45"]),
+                                  decision.constraint_mask(F, names, ["phase_margin <= -45"]))
+    np.testing.assert_array_equal(decision.constraint_mask(F, names, ["PM <= 55"]),
+                                  [True, False, True])
+    with pytest.raises(ValueError, match="unknown objective 'PM'"):
+        decision.constraint_mask(F[:, :2], names[:2], ["PM >= 45"])
+
+
+def test_parallel_coordinates_show_the_phase_margin_positive():
+    F = np.array([[0.01, -50.0], [0.2, -60.0], [0.04, -30.0]])
+    fig = parallel_coordinates(F, ["M_p", "phase_margin"],
+                               constraints={"M_p": 0.05, "phase_margin": -45.0})
+    m_p, pm = fig.data[0].dimensions
+    assert pm.label == "PM [deg]"
+    np.testing.assert_allclose(pm.values, [50.0, 60.0, 30.0])
+    np.testing.assert_allclose(pm.constraintrange, [45.0, 60.0])  # PM >= 45
+    np.testing.assert_allclose(m_p.constraintrange, [0.01, 0.05])
+    assert fig.layout.margin.t > 90  # room for the title above the axis labels

@@ -57,11 +57,18 @@ def test_first_build_executes_every_notebook_and_reports_progress(built):
     _, site, build, report, lines = built
     assert sorted(report.executed) == sorted(NOTEBOOKS)
     assert not report.failed
+    assert not report.warnings, report.warnings
     assert all(r.seconds > 0 for r in report.notebooks)
     # one line as each notebook starts and one as it ends
     for name in NOTEBOOKS:
         assert any(name in line and "executing" in line for line in lines), lines
         assert any(name in line and "executed in" in line for line in lines), lines
+    # what a cell reports from inside its kernel reaches the build's progress, in order,
+    # before the notebook's last line
+    steps = [i for i, line in enumerate(lines) if "demo step" in line]
+    assert [lines[i].strip() for i in steps] == ["demo step 1 of 2", "demo step 2 of 2"]
+    assert steps[-1] < next(i for i, line in enumerate(lines)
+                            if "demo_maths: executed in" in line)
     saved = json.loads((build / "report.json").read_text())
     assert sorted(r["docname"] for r in saved["notebooks"]) == [f"notebooks/{n}"
                                                                 for n in NOTEBOOKS]
@@ -178,6 +185,16 @@ def test_sync_site_removes_what_the_build_no_longer_has(tmp_path):
     assert (out / "a" / "page.html").read_text() == "new"
     assert not (out / "old").exists()
     assert book.sync_site(html, out) == (0, 0)  # nothing to do the second time
+
+
+def test_progress_reports_nothing_outside_a_book_build(monkeypatch, tmp_path):
+    from scmpaper import _progress
+
+    monkeypatch.delenv(_progress.ENV, raising=False)
+    _progress.report("ignored")  # no file, no output, no error
+    monkeypatch.setenv(_progress.ENV, str(tmp_path / "p.log"))
+    _progress.report("one\ntwo")
+    assert (tmp_path / "p.log").read_text() == "one two\n"
 
 
 def test_summary_is_the_lead_paragraph_without_its_marker():

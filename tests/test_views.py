@@ -259,3 +259,59 @@ def test_time_window_of_the_response_plot():
     assert view.response.data[0].x[-1] == pytest.approx(problem.t_final)  # all stored
     with pytest.raises(ValueError, match="t_max"):
         views.linked_view(problem, X, problem.evaluate(X), mode="html", t_max=-1.0)
+
+
+def test_tap_on_the_hovered_point_selects_it_like_a_click(problem, designs):
+    """The tap detector's message (a short click plotly did not report) selects that point."""
+    view = _widget(problem, designs)
+    assert view._tap in view.widget.children and view._tap.key in view.widget._dom_classes
+    view._tap.tap = {"i": 8, "n": 1}
+    assert view.selected == 8
+    np.testing.assert_allclose(view.response.data[0].y, problem.response(designs[0][8]).y)
+
+
+def test_title_follows_the_space_shown(problem, designs):
+    X, F = designs
+    view = _widget(problem, designs, title="Demo")
+    assert view.scatter.layout.title.text == "Demo: Pareto front"
+    view.show_space("set")
+    assert view.scatter.layout.title.text == "Demo: Pareto set"
+    store = views.linked_view(problem, X, F, mode="html", title="Demo").store()
+    assert store["space_titles"] == {"front": "Demo: Pareto front", "set": "Demo: Pareto set"}
+
+
+class Margins(SecondOrder):
+    """The second order loop with three time objectives and the phase margin (-PM)."""
+
+    objective_names = ("t_p", "M_p", "ITAE", "phase_margin")
+
+
+def test_a_reader_sees_the_phase_margin_as_a_positive_angle():
+    X = np.array([[3.0, 0.5, 1.0], [4.0, 0.6, 1.0]])
+    F = np.array([[0.1, 0.02, 0.3, -55.0], [0.2, 0.0, 0.4, -72.5]])
+    view = views.linked_view(Margins(), X, F, color="phase_margin", mode="html")
+    store = view.store()
+    assert store["objective_names"][-1] == "PM [deg]"
+    np.testing.assert_allclose(np.asarray(store["F"])[:, -1], [55.0, 72.5])
+    marker = view.scatter.data[0].marker
+    np.testing.assert_allclose(marker.color, [55.0, 72.5])
+    assert marker.colorbar.title.text == "PM [deg]"
+    assert "PM [deg]=%{customdata[6]" in view.scatter.data[0].hovertemplate
+    title = views.response_title(Margins(), X[0], F[0])
+    assert "PM [deg]=55" in title and "-55" not in title
+
+
+def test_static_renderer_writes_no_mathjax_and_no_plotlyjs(monkeypatch):
+    import plotly.graph_objects as go
+    import plotly.io as pio
+
+    monkeypatch.setattr(pio.renderers, "default", pio.renderers.default)
+    monkeypatch.setattr(views, "_static", False)
+    monkeypatch.delenv(views.ENV_RENDER, raising=False)
+    views.use_static_renderer()
+    bundle = pio.renderers["scmpaper_html"].to_mimebundle(
+        go.Figure(go.Scatter(x=[0, 1], y=[1, 0])).to_dict())
+    html = bundle["text/html"]
+    assert "Plotly.newPlot" in html
+    assert "mathjax" not in html.lower().replace("mathjaxconfig: 'local'", "")
+    assert "<script src=" not in html and len(html) < 20_000  # plotly.js not inlined

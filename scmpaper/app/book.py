@@ -28,6 +28,7 @@ from __future__ import annotations
 import hashlib
 import io
 import os
+import re
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -154,8 +155,11 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
     app.build()
     atomic_write(stamp, fingerprint + "\n")
     report: BuildReport = app.scmpaper_report
+    report.warnings = [re.sub(r"\x1b\[[0-9;]*m", "", w)  # Sphinx colours them
+                       for w in warnings.getvalue().splitlines()
+                       if "WARNING" in w or "ERROR" in w]
     atomic_write(build / "report.json", report.to_json() + "\n")
-    lines = [w for w in warnings.getvalue().splitlines() if "WARNING" in w or "ERROR" in w]
+    lines = report.warnings
     for line in lines:
         progress(f"  {line}")
     copied, removed = sync_site(build / "html", out)

@@ -22,7 +22,9 @@ project needs beyond MyST-NB and sphinx-book-theme:
 * **A report.** :class:`BuildReport` records, per notebook read in this build, whether
   it was executed or taken from jupyter-cache, how long it took and whether it failed;
   ``app.scmpaper_report`` holds it, and ``app.scmpaper_progress`` (a callable, default the
-  Sphinx log) receives one line per notebook as it goes.
+  Sphinx log) receives one line per notebook as it goes, the lines a long computation
+  reports from inside its kernel (:mod:`scmpaper._progress`; the kernels get the
+  ``SCMPAPER_PROGRESS`` file) and, once a minute, that a silent notebook is still running.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ from typing import Any
 
 from docutils import nodes
 from docutils.parsers.rst import Directive, directives
+
+from .._progress import ENV as PROGRESS_ENV
 
 THUMBS = "thumbs"
 THUMB_WIDTH = 320
@@ -92,10 +96,13 @@ class BuildReport:
         was up to date) is not listed.
     seconds : float
         Wall time from the start of reading to the end of the build.
+    warnings : list of str
+        Sphinx's warnings of this build (filled in by :func:`scmpaper.app.book.build_book`).
     """
 
     notebooks: list[NotebookRun] = field(default_factory=list)
     seconds: float = 0.0
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def executed(self) -> list[str]:
@@ -110,7 +117,8 @@ class BuildReport:
     def to_json(self) -> str:
         """The report as JSON (what ``scmpaper render`` writes beside the build)."""
         return json.dumps({"seconds": round(self.seconds, 2),
-                           "notebooks": [asdict(r) for r in self.notebooks]}, indent=1)
+                           "notebooks": [asdict(r) for r in self.notebooks],
+                           "warnings": self.warnings}, indent=1)
 
 
 # --------------------------------------------------------------------------- pieces
@@ -263,6 +271,13 @@ class NotebookCards(Directive):
     option_spec = {"class": directives.class_option}
 
     def run(self) -> list[nodes.Node]:
+        """The cards, as a container of one container per listed notebook.
+
+        Returns
+        -------
+        list of docutils.nodes.Node
+            One ``scm-cards`` container; a document excluded from the build gets no card.
+        """
         import jupytext
         from sphinx import addnodes
 
@@ -312,10 +327,13 @@ def _builder_inited(app) -> None:
     profile = ipython / "profile_default"
     profile.mkdir()
     (profile / "ipython_kernel_config.py").write_text(KERNEL_CONFIG)
+    progress_file = ipython / "progress.log"
+    progress_file.touch()
     new = {"IPYTHONDIR": str(ipython), "SCMPAPER_RENDER": "html",
-           "PYDEVD_DISABLE_FILE_VALIDATION": "1"}
+           "PYDEVD_DISABLE_FILE_VALIDATION": "1", PROGRESS_ENV: str(progress_file)}
     app._scmpaper_env = ({k: os.environ.get(k) for k in new}, ipython)
     os.environ.update(new)
+    app._scmpaper_watch = _ProgressWatch(app, progress_file)
     if app.builder.format == "html":
         import plotly
 
@@ -325,7 +343,59 @@ def _builder_inited(app) -> None:
                   static / "plotly.min.js")
 
 
+class _ProgressWatch:
+    """Forward the kernels' progress lines to the build's progress while notebooks run.
+
+    A thread reads the lines that :func:`scmpaper._progress.report` appends to the
+    progress file and passes them on; when a notebook has run for a minute without a line,
+    it says so, once a minute.
+    """
+
+    def __init__(self, app, path: Path, every: float = 0.5, quiet: float = 60.0) -> None:
+        import threading
+
+        self.app, self.path, self.every, self.quiet = app, path, every, quiet
+        self.running: tuple[str, float] | None = None  # (notebook, start time)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="scmpaper-progress",
+                                        daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        offset, last = 0, time.time()
+        while not self._stop.wait(self.every):
+            with open(self.path, encoding="utf-8") as f:
+                f.seek(offset)
+                text = f.read()
+            complete = text[:text.rfind("\n") + 1]  # whole lines only
+            offset += len(complete.encode("utf-8"))
+            lines = complete.splitlines()
+            for line in lines:
+                self.app.scmpaper_progress(f"      {line}")
+            now = time.time()
+            if lines:
+                last = now
+            elif self.running and now - max(last, self.running[1]) >= self.quiet:
+                name, start = self.running
+                self.app.scmpaper_progress(f"      {name}: still running, {now - start:.0f} s")
+                last = now
+
+    def stop(self) -> None:
+        """Stop the thread (after passing on what is left in the file)."""
+        self._stop.set()
+        self._thread.join(timeout=5)
+
+
+def _cache_records(app) -> list:
+    """The records of the build's jupyter-cache (none before its first execution)."""
+    from jupyter_cache import get_cache
+
+    folder = Path(app.env.mystnb_config.execution_cache_path)
+    return get_cache(folder).list_cache_records() if folder.exists() else []
+
+
 def _before_read(app, env, docnames: list[str]) -> None:
+    app._scmpaper_records = {r.pk for r in _cache_records(app)}
     app._scmpaper_todo = [d for d in docnames if _is_notebook(app, d)]
     if app._scmpaper_todo:
         app.scmpaper_progress(f"{len(app._scmpaper_todo)} notebook(s) to read: "
@@ -338,6 +408,7 @@ def _source_read(app, docname: str, source: list[str]) -> None:
     todo = getattr(app, "_scmpaper_todo", [docname])
     k = todo.index(docname) + 1 if docname in todo else len(app._scmpaper_started) + 1
     app._scmpaper_started[docname] = time.time()
+    app._scmpaper_watch.running = (docname.rpartition("/")[2], time.time())
     app.scmpaper_progress(f"[{k}/{len(todo)}] {docname.rpartition('/')[2]}: "
                           "executing (or reading from the cache) ...")
 
@@ -348,13 +419,16 @@ def _doctree_read(app, doctree) -> None:
         return
     from myst_nb.sphinx_ import NbMetadataCollector
 
-    started = app._scmpaper_started[docname]
+    app._scmpaper_watch.running = None
     data = NbMetadataCollector.get_exec_data(app.env, docname) or {}
     runtime = float(data.get("runtime") or 0.0)
-    if data.get("mtime", 0.0) >= started - 1.0:  # a cache record made before now is a hit
-        status = "executed" if data.get("succeeded", True) else "failed"
-    else:
-        status = "cached"
+    if not data.get("succeeded", True):
+        status = "failed"
+    else:  # jupyter-cache holds a record made in this build only for an executed notebook
+        path = str(app.env.doc2path(docname))
+        new = [r for r in _cache_records(app) if r.uri == path
+               and r.pk not in app._scmpaper_records]
+        status = "executed" if new else "cached"
     run = NotebookRun(docname, status, runtime, data.get("error"))
     app.scmpaper_report.notebooks.append(run)
     verdict = {"executed": f"executed in {runtime:.1f} s",
@@ -396,6 +470,8 @@ def _write_thumbnails(app) -> None:
 
 
 def _build_finished(app, exception) -> None:
+    if getattr(app, "_scmpaper_watch", None) is not None:
+        app._scmpaper_watch.stop()
     saved, ipython = getattr(app, "_scmpaper_env", ({}, None))
     for key, value in saved.items():
         if value is None:

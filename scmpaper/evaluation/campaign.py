@@ -14,13 +14,14 @@ from __future__ import annotations
 import multiprocessing
 import time
 from collections.abc import Callable, Mapping
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
 
 import moocore
 import numpy as np
 
+from .._progress import report
 from .baseline import History, run_moea_built
 from .quality import ReferenceFront, median_iqr
 
@@ -112,6 +113,7 @@ class Campaign:
     def __init__(self, workers: int = 2) -> None:
         self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
         self._jobs: dict[RunKey, Future] = {}
+        self._budgets: dict[RunKey, int] = {}
         self._outcomes: dict[RunKey, Outcome] | None = None
 
     def __enter__(self) -> Campaign:
@@ -145,12 +147,22 @@ class Campaign:
             (``pop_size``, ``n_history``, ``constraint``, ...).
         """
         self._outcomes = None
+        self._budgets[key, algorithm, seed] = int(budget)
         self._jobs[key, algorithm, seed] = self._pool.submit(
             _timed_run, build, algorithm, budget, seed, options)
 
     def outcomes(self) -> dict[RunKey, Outcome]:
-        """Wait for every run and return its outcome, keyed by (key, algorithm, seed)."""
+        """Wait for every run and return its outcome, keyed by (key, algorithm, seed).
+
+        Each finished run is reported to a book build's terminal
+        (:func:`scmpaper._progress.report`: algorithm, seed, budget, time).
+        """
         if self._outcomes is None:
+            runs = {f: k for k, f in self._jobs.items()}
+            for n, f in enumerate(as_completed(runs), 1):
+                (key, algorithm, seed), o = runs[f], f.result()
+                report(f"{algorithm}, seed {seed}, budget {self._budgets[runs[f]]} ({key}): "
+                       f"{o.seconds:.1f} s [{n}/{len(runs)} runs]")
             self._outcomes = {k: f.result() for k, f in self._jobs.items()}
         return self._outcomes
 

@@ -32,3 +32,9 @@ print(f"M_p at zeta = 0.5: {np.interp(0.5, zeta, overshoot):.4f}")
 fig = go.Figure(go.Scatter(x=zeta, y=overshoot, mode="lines+markers"))
 fig.update_layout(title="Overshoot against the damping ratio", width=500, height=320)
 fig.show()
+
+# %%
+from scmpaper._progress import report
+
+for step in (1, 2):  # a long computation reports its steps to the build's terminal
+    report(f"demo step {step} of 2")
