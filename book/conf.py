@@ -9,7 +9,7 @@ from the site itself (see :mod:`scmpaper.app.sphinx_ext`): MathJax 3 from the
 
 project = "scmpaper"
 author = "the scmpaper authors"
-copyright = "2013 (the paper) Hernández et al.; the companion: the scmpaper authors"
+html_show_copyright = False  # the paper is its authors'; this book is "by" the companion's
 
 extensions = ["myst_nb", "scmpaper.app.sphinx_ext"]
 

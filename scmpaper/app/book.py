@@ -13,9 +13,10 @@ The build folder (default ``build/book/``, git-ignored) keeps what makes a rebui
 * ``doctrees/`` -- Sphinx's environment: a page whose source did not change is not read
   again, so a rebuild with nothing changed executes nothing and reads nothing;
 * ``html/`` and ``jupyter_execute/`` -- Sphinx's and MyST-NB's output;
-* ``package.sha256`` -- a fingerprint of the installed package and ``data/``. The cache
-  knows only the notebooks' code, but their outputs also depend on the package, so when
-  the fingerprint changes the cache is emptied and every notebook executed again;
+* ``package.sha256`` -- a fingerprint of the installed package and ``data/``
+  (:func:`package_fingerprint`). The cache knows only the notebooks' code, but their
+  outputs also depend on the package, so when the fingerprint changes the cache is emptied
+  and every notebook executed again;
 * ``report.json`` -- the last build's :class:`~scmpaper.app.sphinx_ext.BuildReport`.
 
 The site folder (default ``site/``) receives the HTML file by file, each written whole
@@ -41,23 +42,32 @@ BOOK = ROOT / "book"
 CACHE = ".jupyter_cache"
 
 
+#: The build's own machinery: no notebook imports it, so it does not enter the fingerprint
+#: (the kernels' configuration, which does shape the outputs, enters it as text).
+BUILD_MODULES = ("app/book.py", "app/sphinx_ext.py", "app/cli.py")
+
+
 def package_fingerprint() -> str:
-    """SHA-256 of the package's source files and of the data files the notebooks read.
+    """SHA-256 of what the notebooks' outputs depend on besides their own code.
 
     Returns
     -------
     str
         Hex digest over the relative path and content of every ``*.py`` and ``*.js`` file
-        of the installed ``scmpaper`` package and every file of ``data/``.
+        of the installed ``scmpaper`` package but the build's own (:data:`BUILD_MODULES`),
+        the kernels' configuration (:data:`scmpaper.app.sphinx_ext.KERNEL_CONFIG`) and
+        every file of ``data/``.
     """
     import scmpaper
 
     from .results import DATA
+    from .sphinx_ext import KERNEL_CONFIG
 
-    h = hashlib.sha256()
+    h = hashlib.sha256(KERNEL_CONFIG.encode())
     package = Path(scmpaper.__file__).parent
     files = [(p, p.relative_to(package)) for p in sorted(package.rglob("*"))
-             if p.suffix in (".py", ".js")]
+             if p.suffix in (".py", ".js")
+             and p.relative_to(package).as_posix() not in BUILD_MODULES]
     files += [(p, Path("data") / p.name) for p in sorted(Path(DATA).glob("*")) if p.is_file()]
     for p, rel in files:
         h.update(rel.as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
@@ -170,4 +180,4 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
     return report
 
 
-__all__ = ["BOOK", "build_book", "package_fingerprint", "sync_site"]
+__all__ = ["BOOK", "BUILD_MODULES", "build_book", "package_fingerprint", "sync_site"]

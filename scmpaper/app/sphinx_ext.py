@@ -356,24 +356,29 @@ class _ProgressWatch:
 
         self.app, self.path, self.every, self.quiet = app, path, every, quiet
         self.running: tuple[str, float] | None = None  # (notebook, start time)
+        self._offset = 0
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="scmpaper-progress",
                                         daemon=True)
         self._thread.start()
 
+    def _drain(self) -> int:
+        """Pass on the whole lines added to the file since the last call; their number."""
+        with open(self.path, encoding="utf-8") as f:
+            f.seek(self._offset)
+            text = f.read()
+        complete = text[:text.rfind("\n") + 1]  # a line still being written waits
+        self._offset += len(complete.encode("utf-8"))
+        lines = complete.splitlines()
+        for line in lines:
+            self.app.scmpaper_progress(f"      {line}")
+        return len(lines)
+
     def _run(self) -> None:
-        offset, last = 0, time.time()
+        last = time.time()
         while not self._stop.wait(self.every):
-            with open(self.path, encoding="utf-8") as f:
-                f.seek(offset)
-                text = f.read()
-            complete = text[:text.rfind("\n") + 1]  # whole lines only
-            offset += len(complete.encode("utf-8"))
-            lines = complete.splitlines()
-            for line in lines:
-                self.app.scmpaper_progress(f"      {line}")
             now = time.time()
-            if lines:
+            if self._drain():
                 last = now
             elif self.running and now - max(last, self.running[1]) >= self.quiet:
                 name, start = self.running
@@ -381,9 +386,10 @@ class _ProgressWatch:
                 last = now
 
     def stop(self) -> None:
-        """Stop the thread (after passing on what is left in the file)."""
+        """Stop the thread, then pass on what is left in the file."""
         self._stop.set()
         self._thread.join(timeout=5)
+        self._drain()
 
 
 def _cache_records(app) -> list:

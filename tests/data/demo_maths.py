@@ -24,6 +24,8 @@
 import numpy as np
 import plotly.graph_objects as go
 
+from scmpaper._progress import report
+
 zeta = np.linspace(0.05, 0.95, 19)
 overshoot = np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2))
 print(f"M_p at zeta = 0.5: {np.interp(0.5, zeta, overshoot):.4f}")
@@ -34,7 +36,5 @@ fig.update_layout(title="Overshoot against the damping ratio", width=500, height
 fig.show()
 
 # %%
-from scmpaper._progress import report
-
 for step in (1, 2):  # a long computation reports its steps to the build's terminal
     report(f"demo step {step} of 2")
