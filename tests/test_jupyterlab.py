@@ -250,7 +250,7 @@ def test_open_run_and_click_the_linked_view_in_jupyterlab(lab):
     tp, mp, iae = geo["xyz"][chosen]  # the clicked point: [t_p, M_p, e_IAE] of its design
     title = after["title"]
     assert title != before["title"] and "<br>" in title
-    shown = dict(re.findall(r"(\w+)=([-0-9.e+]+)", title.split("<br>")[1]))
+    shown = dict(re.findall(r"(\w+)=([-0-9.e+]+)", title))
     assert float(shown["t_p"]) == pytest.approx(tp, rel=1e-3)
     assert float(shown["e_IAE"]) == pytest.approx(iae, rel=1e-3)
     t, y = np.asarray(after["x"]), np.asarray(after["y"])

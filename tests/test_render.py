@@ -153,6 +153,9 @@ def test_a_changed_package_executes_every_notebook_again(built):
     assert sorted(report.executed) == sorted(NOTEBOOKS)
     assert any("package changed" in line for line in lines)
     assert (build / "package.sha256").read_text().strip() == book.package_fingerprint()
+    (build / "package.sha256").unlink()  # a cache without a stamp is as stale
+    assert sorted(book.build_book(src, site, build, progress=lines.append).executed) == \
+        sorted(NOTEBOOKS)
 
 
 def test_render_command(built, tmp_path, capsys):

@@ -151,7 +151,10 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
         raise ValueError(f"out must be a site folder, not a source folder; got {str(out)!r}")
     build.mkdir(parents=True, exist_ok=True)
     stamp, fingerprint = build / "package.sha256", package_fingerprint()
-    if fresh or (stamp.exists() and stamp.read_text().strip() != fingerprint):
+    # outputs cached by another version of the package (or by one that left no stamp) are stale
+    stale = (build / CACHE).exists() and (not stamp.exists()
+                                          or stamp.read_text().strip() != fingerprint)
+    if fresh or stale:
         if not fresh:
             progress("the package changed since the last build: every notebook runs again")
         shutil.rmtree(build / CACHE, ignore_errors=True)

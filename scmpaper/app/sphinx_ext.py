@@ -18,7 +18,8 @@ project needs beyond MyST-NB and sphinx-book-theme:
   their title, one-line summary (:func:`notebook_summary`) and a thumbnail: the first PNG
   figure of the executed notebook, written to ``_static/thumbs/`` when the build ends.
 * **The executed notebook for download.** Each notebook page offers its executed
-  ``.ipynb`` beside its percent-script source (the theme's download menu).
+  ``.ipynb`` beside its percent-script source, under its title and in the theme's
+  download menu.
 * **A report.** :class:`BuildReport` records, per notebook read in this build, whether
   it was executed or taken from jupyter-cache, how long it took and whether it failed;
   ``app.scmpaper_report`` holds it, and ``app.scmpaper_progress`` (a callable, default the
@@ -419,8 +420,23 @@ def _source_read(app, docname: str, source: list[str]) -> None:
                           "executing (or reading from the cache) ...")
 
 
+def _source_links(docname: str) -> nodes.raw:
+    """The line under a notebook page's title: its percent script and executed notebook."""
+    up, stem = "../" * docname.count("/"), docname.rpartition("/")[2]
+    src = f"{up}_sources/{docname}"
+    return nodes.raw("", f'<p class="scm-source">This page is the notebook '
+                         f'<code>{docname}.py</code>, executed: download '
+                         f'<a href="{src}.py" download>the percent script</a> or '
+                         f'<a href="{src}.ipynb" download>{stem}.ipynb</a>.</p>',
+                     format="html")
+
+
 def _doctree_read(app, doctree) -> None:
     docname = app.env.docname
+    if _is_notebook(app, docname):
+        section = doctree.next_node(nodes.section)
+        if section is not None and section.children:
+            section.insert(1, _source_links(docname))
     if docname not in app._scmpaper_started:
         return
     from myst_nb.sphinx_ import NbMetadataCollector

@@ -152,8 +152,20 @@ def resolve_mode(mode: str = "auto") -> str:
 
 # --------------------------------------------------------------------------- figures
 
+#: Longest line of the response figure's title; longer ones break (the page script, too).
+TITLE_LINE = 42
+
+
 def _fmt(names: tuple[str, ...], values: np.ndarray) -> str:
-    return ", ".join(f"{n}={v:.4g}" for n, v in zip(names, values, strict=True))
+    """``name=value`` pairs, 4 significant digits, lines of at most TITLE_LINE characters."""
+    lines = [""]
+    for n, v in zip(names, values, strict=True):
+        item = f"{n}={v:.4g}"
+        if lines[-1] and len(lines[-1]) + 2 + len(item) > TITLE_LINE:
+            lines.append(item)
+        else:
+            lines[-1] = f"{lines[-1]}, {item}" if lines[-1] else item
+    return "<br>".join(lines)
 
 
 def response_title(problem: Any, x: np.ndarray, f: np.ndarray) -> str:
@@ -173,7 +185,8 @@ def response_title(problem: Any, x: np.ndarray, f: np.ndarray) -> str:
     -------
     str
         ``name=value`` pairs (4 significant digits), the design on the first line and the
-        objectives on the second (an HTML ``<br>`` between them).
+        objectives on the next (HTML ``<br>`` between lines; a line longer than
+        :data:`TITLE_LINE` characters breaks).
     """
     names, values = shown(tuple(problem.objective_names), np.asarray(f, dtype=float)[None])
     return f"{_fmt(tuple(problem.variable_names), x)}<br>{_fmt(tuple(names), values[0])}"
@@ -231,7 +244,7 @@ def _response_figure(widget: bool, title: str):
     # the legend sits in the lower right corner of the output panel: a step response is
     # near the reference there, at the top, so the legend covers none of the curves
     fig.update_layout(title=dict(text=title, font=dict(size=12), x=0.02, xanchor="left"),
-                      width=460, height=480, margin=dict(l=60, r=10, t=60, b=40),
+                      width=460, height=480, margin=dict(l=60, r=10, t=70, b=40),
                       legend=dict(orientation="h", x=0.99, xanchor="right", y=0.43,
                                   yanchor="bottom", bgcolor="rgba(255,255,255,0.8)"))
     fig.update_yaxes(title_text="output y, reference r", row=1, col=1)

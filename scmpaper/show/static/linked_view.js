@@ -14,8 +14,15 @@
       out[k] = lim[0] + (D[s.charCodeAt(2 * k)] * 64 + D[s.charCodeAt(2 * k + 1)]) / 4095 * span;
     return out;
   }
+  // name=value pairs in lines of at most 42 characters (views.TITLE_LINE)
   function fmt(names, v) {
-    return names.map(function (n, j) { return n + "=" + Number(v[j].toPrecision(4)); }).join(", ");
+    var lines = [""];
+    names.forEach(function (n, j) {
+      var item = n + "=" + Number(v[j].toPrecision(4)), last = lines[lines.length - 1];
+      if (last && last.length + 2 + item.length > 42) lines.push(item);
+      else lines[lines.length - 1] = last ? last + ", " + item : item;
+    });
+    return lines.join("<br>");
   }
   function col(M, j) { return M.map(function (r) { return r[j]; }); }
   var state = {selected: null, space: S.space};
