@@ -237,6 +237,8 @@ def test_open_run_and_click_the_linked_view_in_jupyterlab(lab):
                         timeout=8_000)
                 except sync_api.TimeoutError:
                     continue  # the design shown already, or a point behind another
+                # a plain click is no rotation: nothing may undo it a moment later
+                page.wait_for_timeout(2000)
                 chosen, after = i, page.evaluate(_RESPONSE)
                 break
             assert chosen is not None, "no click on a point changed the response figure"

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from scmpaper.app import book, cli
-from scmpaper.app.sphinx_ext import THUMB_WIDTH, notebook_summary
+from scmpaper.app.notebooks import THUMB_WIDTH, notebook_summary
 
 DATA = Path(__file__).parent / "data"
 NOTEBOOKS = ("demo_linked_view", "demo_maths")

@@ -315,3 +315,22 @@ def test_static_renderer_writes_no_mathjax_and_no_plotlyjs(monkeypatch):
     assert "Plotly.newPlot" in html
     assert "mathjax" not in html.lower().replace("mathjaxconfig: 'local'", "")
     assert "<script src=" not in html and len(html) < 20_000  # plotly.js not inlined
+
+
+def test_the_layout_camera_reported_back_with_float_noise_does_not_undo_a_click(problem, designs):
+    """plotly.js reports the layout's own camera on the first mouse-up, its last digits
+    changed and every part filled in; that is no rotation, and the click stands."""
+    clock = Clock()
+    view = _widget(problem, designs, clock=clock)
+    eye = view.scatter.layout.scene.camera.eye
+    view.select(3)
+    clock.now = 0.1
+    view.scatter.layout.scene.camera = dict(
+        up=dict(x=0, y=0, z=1), center=dict(x=0, y=0, z=0), projection=dict(type="perspective"),
+        eye=dict(x=eye.x + 8e-16, y=eye.y + 8e-16, z=eye.z - 8e-16))
+    assert view.selected == 3
+    clock.now = 0.2
+    view.select(5)
+    clock.now = 0.3
+    view.scatter.layout.scene.camera.eye = dict(x=eye.x + 0.4, y=eye.y, z=eye.z)  # a drag
+    assert view.selected == 3

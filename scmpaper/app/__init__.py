@@ -3,7 +3,8 @@
 * :mod:`.cli` -- ``scmpaper render | reproduce | references | solve``;
 * :mod:`.problem_files` -- design problems described in TOML;
 * :mod:`.results` -- result tables with their metadata (``data/``);
-* :mod:`.notebooks` -- reading and executing the percent scripts;
+* :mod:`.notebooks` -- reading, executing and summarising the percent scripts;
 * :mod:`.references` -- the executed nbval references;
-* :mod:`.book` -- the rendered site of the notebooks.
+* :mod:`.book` -- the book (Sphinx + MyST-NB, sources in ``book/``) built into ``site/``;
+* :mod:`.sphinx_ext` -- the book's Sphinx extension (offline assets, kernels, cards, report).
 """

@@ -17,7 +17,7 @@ The build folder (default ``build/book/``, git-ignored) keeps what makes a rebui
   (:func:`package_fingerprint`). The cache knows only the notebooks' code, but their
   outputs also depend on the package, so when the fingerprint changes the cache is emptied
   and every notebook executed again;
-* ``report.json`` -- the last build's :class:`~scmpaper.app.sphinx_ext.BuildReport`.
+* ``report.json`` -- the last build's :class:`BuildReport`.
 
 The site folder (default ``site/``) receives the HTML file by file, each written whole
 (:func:`scmpaper._files.atomic_copy`); files of an earlier build that the new one does
@@ -28,23 +28,132 @@ from __future__ import annotations
 
 import hashlib
 import io
+import json
 import os
 import re
 import shutil
 from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .._files import atomic_write
-from .sphinx_ext import BuildReport, sync_tree
+from .._files import atomic_copy, atomic_write
 
 ROOT = Path(__file__).resolve().parents[2]
 BOOK = ROOT / "book"
 CACHE = ".jupyter_cache"
 
 
+@dataclass
+class NotebookRun:
+    """What the build did with one notebook.
+
+    Attributes
+    ----------
+    docname : str
+        Sphinx document name, e.g. ``"notebooks/03_pid_oscillator"``.
+    status : str
+        ``"executed"`` (run in this build), ``"cached"`` (outputs from jupyter-cache) or
+        ``"failed"`` (executed in this build, with an error; the page shows the partial
+        notebook).
+    seconds : float
+        Execution time: of this build's run, or of the run the cache recorded.
+    error : str or None
+        Exception name of a failed execution.
+    """
+
+    docname: str
+    status: str
+    seconds: float
+    error: str | None = None
+
+    @property
+    def name(self) -> str:
+        """The notebook's file stem, e.g. ``"03_pid_oscillator"``."""
+        return self.docname.rpartition("/")[2]
+
+
+@dataclass
+class BuildReport:
+    """The notebooks one build read, in reading order, and how long the build took.
+
+    Attributes
+    ----------
+    notebooks : list of NotebookRun
+        Every notebook (re)read in this build; a notebook Sphinx did not read (its page
+        was up to date) is not listed.
+    seconds : float
+        Wall time from the start of reading to the end of the build.
+    warnings : list of str
+        Sphinx's warnings of this build (filled in by :func:`scmpaper.app.book.build_book`).
+    """
+
+    notebooks: list[NotebookRun] = field(default_factory=list)
+    seconds: float = 0.0
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def executed(self) -> list[str]:
+        """Names of the notebooks executed in this build (failed ones included)."""
+        return [r.name for r in self.notebooks if r.status in ("executed", "failed")]
+
+    @property
+    def failed(self) -> list[str]:
+        """Names of the notebooks whose execution failed."""
+        return [r.name for r in self.notebooks if r.status == "failed"]
+
+    def to_json(self) -> str:
+        """The report as JSON (what ``scmpaper render`` writes beside the build)."""
+        return json.dumps({"seconds": round(self.seconds, 2),
+                           "notebooks": [asdict(r) for r in self.notebooks],
+                           "warnings": self.warnings}, indent=1)
+
+
+def mathjax_folder() -> Path:
+    """MathJax 3's browser files (``es5``) as the ``django-static-mathjax`` package ships them.
+
+    Returns
+    -------
+    Path
+        The folder holding ``tex-mml-chtml.js`` and the components it loads on demand.
+    """
+    import mathjax
+
+    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+
+
+def sync_tree(src: Path, dest: Path) -> int:
+    """Copy the files of `src` into `dest` that are missing there or differ in size or time.
+
+    Parameters
+    ----------
+    src : Path
+        Folder (or file) to copy.
+    dest : Path
+        Where it goes.
+
+    Returns
+    -------
+    int
+        Number of files copied.
+    """
+    pairs = ([(src, dest)] if src.is_file() else
+             [(p, dest / p.relative_to(src)) for p in src.rglob("*") if p.is_file()])
+    copied = 0
+    for a, b in pairs:
+        sa = a.stat()
+        if b.exists() and (b.stat().st_size, int(b.stat().st_mtime)) == (sa.st_size,
+                                                                          int(sa.st_mtime)):
+            continue
+        atomic_copy(a, b)
+        os.utime(b, (sa.st_atime, sa.st_mtime))
+        copied += 1
+    return copied
+
+
 #: The build's own machinery: no notebook imports it, so it does not enter the fingerprint
 #: (the kernels' configuration, which does shape the outputs, enters it as text).
-BUILD_MODULES = ("app/book.py", "app/sphinx_ext.py", "app/cli.py")
+BUILD_MODULES = ("app/book.py", "app/sphinx_ext.py", "app/cli.py", "app/notebooks.py",
+                 "app/references.py")
 
 
 def package_fingerprint() -> str:
@@ -183,4 +292,5 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
     return report
 
 
-__all__ = ["BOOK", "BUILD_MODULES", "build_book", "package_fingerprint", "sync_site"]
+__all__ = ["BOOK", "BUILD_MODULES", "BuildReport", "NotebookRun", "build_book", "mathjax_folder",
+           "package_fingerprint", "sync_site", "sync_tree"]

@@ -15,29 +15,26 @@ project needs beyond MyST-NB and sphinx-book-theme:
   network; these run on this machine for the length of one notebook). Both are restored
   when the build ends.
 * **The landing page's cards.** The ``notebook-cards`` directive lists notebooks with
-  their title, one-line summary (:func:`notebook_summary`) and a thumbnail: the first PNG
-  figure of the executed notebook, written to ``_static/thumbs/`` when the build ends.
+  their title, one-line summary (:func:`scmpaper.app.notebooks.notebook_summary`) and a
+  thumbnail: the first PNG figure of the executed notebook, written to ``_static/thumbs/``
+  when the build ends.
 * **The executed notebook for download.** Each notebook page offers its executed
   ``.ipynb`` beside its percent-script source, under its title and in the theme's
   download menu.
-* **A report.** :class:`BuildReport` records, per notebook read in this build, whether
-  it was executed or taken from jupyter-cache, how long it took and whether it failed;
-  ``app.scmpaper_report`` holds it, and ``app.scmpaper_progress`` (a callable, default the
-  Sphinx log) receives one line per notebook as it goes, the lines a long computation
-  reports from inside its kernel (:mod:`scmpaper._progress`; the kernels get the
-  ``SCMPAPER_PROGRESS`` file) and, once a minute, that a silent notebook is still running.
+* **A report.** :class:`scmpaper.app.book.BuildReport` records, per notebook read in this
+  build, whether it was executed or taken from jupyter-cache, how long it took and whether
+  it failed; ``app.scmpaper_report`` holds it. ``app.scmpaper_progress`` (a callable,
+  default the Sphinx log) receives one line per notebook as it goes, the lines a long
+  computation reports from inside its kernel (:mod:`scmpaper._progress`; the kernels get
+  the ``SCMPAPER_PROGRESS`` file) and, once a minute, that a silent notebook still runs.
 """
 
 from __future__ import annotations
 
-import io
-import json
 import os
-import re
 import shutil
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -45,9 +42,10 @@ from docutils import nodes
 from docutils.parsers.rst import Directive, directives
 
 from .._progress import ENV as PROGRESS_ENV
+from .book import BuildReport, NotebookRun, mathjax_folder, sync_tree
+from .notebooks import first_png, notebook_summary, thumbnail
 
 THUMBS = "thumbs"
-THUMB_WIDTH = 320
 #: Kernel configuration of the book's kernels (``ipython_kernel_config.py``).
 KERNEL_CONFIG = """\
 c.IPKernelApp.exec_lines = ["import scmpaper.show.views as _v; _v.use_static_renderer(); del _v"]
@@ -55,199 +53,7 @@ c.IPKernelApp.log_level = "ERROR"
 """
 
 
-# --------------------------------------------------------------------------- the report
-
-@dataclass
-class NotebookRun:
-    """What the build did with one notebook.
-
-    Attributes
-    ----------
-    docname : str
-        Sphinx document name, e.g. ``"notebooks/03_pid_oscillator"``.
-    status : str
-        ``"executed"`` (run in this build), ``"cached"`` (outputs from jupyter-cache) or
-        ``"failed"`` (executed in this build, with an error; the page shows the partial
-        notebook).
-    seconds : float
-        Execution time: of this build's run, or of the run the cache recorded.
-    error : str or None
-        Exception name of a failed execution.
-    """
-
-    docname: str
-    status: str
-    seconds: float
-    error: str | None = None
-
-    @property
-    def name(self) -> str:
-        """The notebook's file stem, e.g. ``"03_pid_oscillator"``."""
-        return self.docname.rpartition("/")[2]
-
-
-@dataclass
-class BuildReport:
-    """The notebooks one build read, in reading order, and how long the build took.
-
-    Attributes
-    ----------
-    notebooks : list of NotebookRun
-        Every notebook (re)read in this build; a notebook Sphinx did not read (its page
-        was up to date) is not listed.
-    seconds : float
-        Wall time from the start of reading to the end of the build.
-    warnings : list of str
-        Sphinx's warnings of this build (filled in by :func:`scmpaper.app.book.build_book`).
-    """
-
-    notebooks: list[NotebookRun] = field(default_factory=list)
-    seconds: float = 0.0
-    warnings: list[str] = field(default_factory=list)
-
-    @property
-    def executed(self) -> list[str]:
-        """Names of the notebooks executed in this build (failed ones included)."""
-        return [r.name for r in self.notebooks if r.status in ("executed", "failed")]
-
-    @property
-    def failed(self) -> list[str]:
-        """Names of the notebooks whose execution failed."""
-        return [r.name for r in self.notebooks if r.status == "failed"]
-
-    def to_json(self) -> str:
-        """The report as JSON (what ``scmpaper render`` writes beside the build)."""
-        return json.dumps({"seconds": round(self.seconds, 2),
-                           "notebooks": [asdict(r) for r in self.notebooks],
-                           "warnings": self.warnings}, indent=1)
-
-
 # --------------------------------------------------------------------------- pieces
-
-def notebook_summary(nb) -> tuple[str, str]:
-    """Title (first markdown heading) and summary (first paragraph after it) of a notebook.
-
-    A leading ``*In one line:*`` marker of that paragraph is dropped from the summary and
-    the summary starts with a capital letter.
-
-    Parameters
-    ----------
-    nb : nbformat.NotebookNode
-        The notebook (executed or not); only its markdown cells are read.
-
-    Returns
-    -------
-    title, summary : str
-        Empty strings when the notebook has no heading or no paragraph.
-    """
-    title, summary = "", ""
-    for cell in nb.cells:
-        if cell.cell_type != "markdown":
-            continue
-        for block in re.split(r"\n\s*\n", cell.source.strip()):
-            block = block.strip()
-            if not title and block.startswith("#"):
-                title = block.splitlines()[0].lstrip("#").strip()
-            elif block and not block.startswith("#") and not summary:
-                summary = " ".join(line.strip() for line in block.splitlines())
-        if title and summary:
-            break
-    summary = re.sub(r"^\*In one line:\*\s*", "", summary)
-    return title, summary[:1].upper() + summary[1:]
-
-
-def first_png(nb) -> bytes | None:
-    """The first PNG figure an executed notebook shows, or None.
-
-    Parameters
-    ----------
-    nb : nbformat.NotebookNode
-        The executed notebook.
-
-    Returns
-    -------
-    bytes or None
-        The decoded PNG data of the first ``image/png`` output.
-    """
-    import base64
-
-    for cell in nb.cells:
-        for out in cell.get("outputs", []):
-            data = out.get("data", {})
-            if "image/png" in data:
-                return base64.b64decode(data["image/png"])
-    return None
-
-
-def thumbnail(png: bytes, width: int = THUMB_WIDTH) -> bytes:
-    """`png` scaled to `width` pixels wide (never enlarged).
-
-    Parameters
-    ----------
-    png : bytes
-        A PNG image.
-    width : int
-        Largest width in pixels; the aspect ratio is kept.
-
-    Returns
-    -------
-    bytes
-        The (possibly) scaled image, as PNG.
-    """
-    from PIL import Image
-
-    img = Image.open(io.BytesIO(png))
-    if img.width > width:
-        img = img.resize((width, max(1, round(img.height * width / img.width))),
-                         Image.Resampling.LANCZOS)
-    buf = io.BytesIO()
-    img.save(buf, format="PNG", optimize=True)
-    return buf.getvalue()
-
-
-def mathjax_folder() -> Path:
-    """MathJax 3's browser files (``es5``) as the ``django-static-mathjax`` package ships them.
-
-    Returns
-    -------
-    Path
-        The folder holding ``tex-mml-chtml.js`` and the components it loads on demand.
-    """
-    import mathjax
-
-    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
-
-
-def sync_tree(src: Path, dest: Path) -> int:
-    """Copy the files of `src` into `dest` that are missing there or differ in size or time.
-
-    Parameters
-    ----------
-    src : Path
-        Folder (or file) to copy.
-    dest : Path
-        Where it goes.
-
-    Returns
-    -------
-    int
-        Number of files copied.
-    """
-    from .._files import atomic_copy
-
-    pairs = ([(src, dest)] if src.is_file() else
-             [(p, dest / p.relative_to(src)) for p in src.rglob("*") if p.is_file()])
-    copied = 0
-    for a, b in pairs:
-        sa = a.stat()
-        if b.exists() and (b.stat().st_size, int(b.stat().st_mtime)) == (sa.st_size,
-                                                                          int(sa.st_mtime)):
-            continue
-        atomic_copy(a, b)
-        os.utime(b, (sa.st_atime, sa.st_mtime))
-        copied += 1
-    return copied
-
 
 def _executed_notebook(app, docname: str) -> Path:
     """Where MyST-NB writes the executed notebook of `docname`."""
@@ -531,5 +337,4 @@ def setup(app) -> dict[str, Any]:
     return {"version": "1", "parallel_read_safe": False, "parallel_write_safe": True}
 
 
-__all__ = ["BuildReport", "NotebookCards", "NotebookRun", "first_png", "mathjax_folder",
-           "notebook_summary", "setup", "sync_tree", "thumbnail"]
+__all__ = ["KERNEL_CONFIG", "NotebookCards", "setup"]

@@ -22,6 +22,17 @@ The same call works in two worlds:
 it starts) or :func:`use_static_renderer` was called, ``"widget"`` in any
 other IPython kernel, and ``"html"`` outside a kernel.
 
+A short click that plotly does not report
+-----------------------------------------
+plotly.js picks a 3-D point only when its pick lands while the button is down
+(a quick click often gets none) and only within about 5 px of the point,
+though it reports the hover from about 10 px. So a press and release that
+moved less than 5 px and brought no ``plotly_click`` selects the point of the
+last ``plotly_hover``: the one whose tooltip is under the pointer. The page
+script does this itself; in a live kernel a small anywidget next to the
+scatter (``static/tap_detector.js``) watches the same events in the browser
+and sends Python the hovered point.
+
 A rotation drag that starts on a point is not a click
 ----------------------------------------------------
 plotly.js emits ``plotly_click`` for a 3-D scatter while a mouse button is
@@ -339,7 +350,7 @@ class LinkedView:
         self.selected: int | None = None
         self.gesture_timeout, self._clock = float(gesture_timeout), clock
         self._gesture: dict[str, Any] | None = None
-        self._camera: dict | None = None
+        self._camera: dict | None = None  # the view's own camera, once the figure exists
         self._max_bytes = int(max_bytes)
         self._n_samples = n_samples
         self._samples: dict[str, np.ndarray] | None = None
@@ -353,6 +364,7 @@ class LinkedView:
                                        readable, var + tuple(self._shown_names), self._color,
                                        (var + tuple(self._shown_names))[col], title, space)
         self._title = title
+        self._camera = self.scatter.layout.scene.camera.to_plotly_json()
         self.response = _response_figure(widget, "Click a point to see its step response")
         if t_max is not None:  # the time window shown; the whole response is still stored
             self.response.update_xaxes(range=[0.0, float(t_max)])
@@ -655,10 +667,22 @@ def _insert_peak(t: np.ndarray, y: np.ndarray, peak: np.ndarray) -> tuple[np.nda
     return np.insert(t, j, peak[0]), np.insert(y, j, peak[1])
 
 
+#: plotly's scene camera where the layout leaves a part of it out.
+_DEFAULT_CAMERA = {"eye": {"x": 1.25, "y": 1.25, "z": 1.25}, "center": {"x": 0, "y": 0, "z": 0},
+                   "up": {"x": 0, "y": 0, "z": 1}, "projection": {"type": "perspective"}}
+
+
+def _full_camera(cam: dict | None) -> dict:
+    """`cam` with plotly's defaults for the parts it leaves out (None: the default camera)."""
+    cam = cam or {}
+    return {k: ({**v, **{a: b for a, b in (cam.get(k) or {}).items() if b is not None}})
+            for k, v in _DEFAULT_CAMERA.items()}
+
+
 def _same_camera(a: dict | None, b: dict | None, tol: float = 1e-6) -> bool:
-    if a is None or b is None:
-        return a is b
-    fa, fb = _flatten(a), _flatten(b)
+    """Whether two cameras are the same view, up to float noise (plotly reports its layout's
+    camera back with the last digits changed) and to the parts either leaves at default."""
+    fa, fb = _flatten(_full_camera(a)), _flatten(_full_camera(b))
     if fa.keys() != fb.keys():
         return False
     return all(abs(fa[k] - fb[k]) <= tol if isinstance(fa[k], float) and isinstance(fb[k], float)
