@@ -14,8 +14,9 @@ html_show_copyright = False  # the paper is its authors'; this book is "by" the 
 extensions = ["myst_nb", "scmpaper.app.sphinx_ext"]
 
 # what is a page: the markdown pages here and the numbered percent scripts
-exclude_patterns = ["conf.py", "notebooks/reference", "notebooks/_*", "**/.ipynb_checkpoints",
-                    "README.md"]
+# (an .ipynb that JupyterLab may pair with a script is not a second page of it)
+exclude_patterns = ["conf.py", "notebooks/reference", "notebooks/_*", "notebooks/*.ipynb",
+                    "**/.ipynb_checkpoints", "README.md"]
 nb_custom_formats = {".py": ["jupytext.reads", {"fmt": "py:percent"}]}
 
 # execution: jupyter-cache, a rebuild executes only the notebooks whose code changed
