@@ -252,6 +252,7 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
         If `source` has no ``conf.py`` or `out` is not a site folder.
     """
     from sphinx.application import Sphinx
+    from sphinx.util.docutils import docutils_namespace, patch_docutils
 
     source, out, build = Path(source), Path(out), Path(build)
     if not (source / "conf.py").is_file():
@@ -269,12 +270,16 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
         shutil.rmtree(build / CACHE, ignore_errors=True)
         fresh = True
     warnings = io.StringIO()
-    app = Sphinx(str(source), str(source), str(build / "html"), str(build / "doctrees"), "html",
-                 confoverrides={"nb_execution_cache_path": str((build / CACHE).resolve()),
-                                "nb_execution_timeout": int(timeout)},
-                 status=None, warning=warnings, freshenv=fresh, keep_going=True)
-    app.scmpaper_progress = progress
-    app.build()
+    # as sphinx-build does: docutils' registry of nodes and directives is global, so each
+    # build in this process gets its own and leaves the next one a clean one
+    with patch_docutils(str(source)), docutils_namespace():
+        app = Sphinx(str(source), str(source), str(build / "html"), str(build / "doctrees"),
+                     "html", confoverrides={"nb_execution_cache_path":
+                                            str((build / CACHE).resolve()),
+                                            "nb_execution_timeout": int(timeout)},
+                     status=None, warning=warnings, freshenv=fresh, keep_going=True)
+        app.scmpaper_progress = progress
+        app.build()
     atomic_write(stamp, fingerprint + "\n")
     report: BuildReport = app.scmpaper_report
     report.warnings = [re.sub(r"\x1b\[[0-9;]*m", "", w)  # Sphinx colours them
