@@ -7,7 +7,8 @@ Int. J. Dynam. Control 1:231-238 (2013), and a tool to use its method on your ow
 The package in layers, bottom to top (each imports only from layers below it)::
 
     cellmapping/   the method: grid and cells, cell maps, Hsu's unravelling,
-                   Fliege-Svaiter directions, the non-dominance filter, solve()
+                   Fliege-Svaiter directions, the non-dominance filter, solve(),
+                   and beyond the grid: a continuous descent, polish(), scm_descent()
     control/       the control half: plants, controllers, delays (CTA), exact and
                    sampled step responses, LQR, the objective registry
     problems/      the join: a problem = bounds + grid + evaluate(X) + response(x)
@@ -39,7 +40,7 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 _EXPORTS = {
     # the method
     "CellGrid": "cellmapping", "SCMResult": "cellmapping", "nondominated": "cellmapping",
-    "solve": "cellmapping",
+    "solve": "cellmapping", "polish": "cellmapping", "scm_descent": "cellmapping",
     # the join: problems of the paper and of your own plant
     "LQRDelayProblem": "problems", "PIDProblem": "problems", "Problem": "problems",
     "lqr_foptd": "problems", "pid_oscillator": "problems", "pid_problem": "problems",

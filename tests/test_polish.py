@@ -8,9 +8,9 @@ from conftest import brute_nondominated, dominates_rows
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from scmpaper.cellmapping.hybrid import scm_descent
 from scmpaper.cellmapping.polish import STOPS, polish
 from scmpaper.cellmapping.scm import solve
-from scmpaper.evaluation.hybrid import scm_descent
 from scmpaper.evaluation.testproblems import segment_problem, triangle_problem
 from scmpaper.problems import pid_oscillator
 

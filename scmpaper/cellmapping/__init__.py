@@ -9,6 +9,8 @@ GAIO.jl, in the order the method uses them:
 * :mod:`.unravel` -- Hsu's unravelling algorithm: groups, periods, step numbers;
 * :mod:`.pareto` -- dominance (Definition 1) and the exact non-dominance filter;
 * :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement;
+* :mod:`.polish` -- :func:`polish`: a continuous Fliege-Svaiter descent from any designs,
+  off the lattice; :mod:`.hybrid` -- :func:`scm_descent`: SCM, then that descent;
 * :mod:`.compiled` -- numba kernels of the descent map and of the filter, chosen by
   :mod:`.kernel` (``kernel.DEFAULT = "compiled"``; ``"numpy"`` for the reference code).
 """
@@ -16,10 +18,12 @@ GAIO.jl, in the order the method uses them:
 from .cellmap import descent_map, dominance_map
 from .descent import fliege_svaiter
 from .grid import SINK, CellGrid
+from .hybrid import SCMDescent, scm_descent
 from .pareto import dominates, nondominated
+from .polish import Polished, polish
 from .scm import RoundInfo, SCMResult, Solvable, solve
 from .unravel import Unravelled, unravel
 
-__all__ = ["SINK", "CellGrid", "RoundInfo", "SCMResult", "Solvable", "Unravelled",
-           "descent_map", "dominance_map", "dominates", "fliege_svaiter", "nondominated",
-           "solve", "unravel"]
+__all__ = ["SINK", "CellGrid", "Polished", "RoundInfo", "SCMDescent", "SCMResult", "Solvable",
+           "Unravelled", "descent_map", "dominance_map", "dominates", "fliege_svaiter",
+           "nondominated", "polish", "scm_descent", "solve", "unravel"]

@@ -13,7 +13,8 @@ and Svaiter (2000), the method the paper's direction (13)-(14) comes from:
    many Pareto designs on the faces of the box);
 3. an Armijo backtracking line search on ``z + t v`` projected onto the box, accepting a
    step only when *every* objective decreases by at least ``sigma`` times its predicted
-   decrease (``t = 1, beta, beta^2, ...``), one evaluation a trial.
+   decrease (``t = t0, t0 beta, t0 beta^2, ...``, the first step ``t0 |v|`` at most
+   ``max_step`` of the box), one evaluation a trial.
 
 Objectives whose difference quotient is exactly zero (a plateau, such as a clipped overshoot
 ``M_p = 0``) are left out of the direction and may not increase: the step then improves the
@@ -152,8 +153,8 @@ def _direction(J: np.ndarray, Z: np.ndarray, tol: float) -> np.ndarray:
 
 def polish(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray, F: np.ndarray | None,
            bounds: np.ndarray, *, budget: int = 40, tol: float = 1e-8, sigma: float = 1e-4,
-           beta: float = 0.5, max_backtracks: int = 12, h: float = 1e-7,
-           history: bool = False) -> Polished:
+           beta: float = 0.5, max_backtracks: int = 12, max_step: float = 0.05,
+           h: float = 1e-7, history: bool = False) -> Polished:
     """Steepest descent for multiple objectives from each design of `X`, inside the box.
 
     Parameters
@@ -175,6 +176,11 @@ def polish(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray, F: np.ndarray
         Armijo constant (0, 1) and backtracking factor (0, 1).
     max_backtracks : int
         Trials of one line search before the design stops.
+    max_step : float
+        Longest first trial step, in scaled coordinates (a fraction of the box): the
+        direction (14) is not normalised and is as long as the gradients, which for
+        objectives in large units (a peak control effort of hundreds of volts) would put
+        every trial far outside the region where the linear prediction holds.
     h : float
         Difference step in scaled coordinates (a fraction of the box's extent). The
         difference points are evaluated designs too and enter the archive; a step well
@@ -207,6 +213,7 @@ def polish(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray, F: np.ndarray
     budget = whole_number(budget, "budget", minimum=0)
     max_backtracks = whole_number(max_backtracks, "max_backtracks")
     tol, h = positive(tol, "tol"), positive(h, "h")
+    max_step = positive(max_step, "max_step")
     for name, v in (("sigma", sigma), ("beta", beta)):
         if not 0 < positive(v, name) < 1:
             raise ValueError(f"{name} must lie in (0, 1); got {v!r}")
@@ -240,8 +247,9 @@ def polish(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray, F: np.ndarray
         small = np.linalg.norm(V, axis=1) < tol
         stop[active[small]] = "critical"
         active, V, J = active[~small], V[~small], J[~small]
-        accepted = _line_search(fz, Z, Fc, active, V, J, used, budget, sigma, beta,
-                                max_backtracks)
+        t0 = np.minimum(1.0, max_step / np.linalg.norm(V, axis=1))
+        accepted = _line_search(fz, Z, Fc, active, V * t0[:, None], J, used, budget, sigma,
+                                beta, max_backtracks)
         moved = active[accepted]
         Xc[moved] = fz.design(Z[moved])  # the very points evaluated
         steps[active[accepted]] += 1

@@ -252,3 +252,23 @@ def curves(outcomes: Mapping[RunKey, Outcome], quality: Mapping[RunKey, np.ndarr
     n = np.array([c for c, _ in outcomes[keys[0]].history])
     q = np.array([quality[k] for k in keys])
     return n, q[:, :, 0], q[:, :, 1]
+
+
+def outputs(outcomes: Mapping[RunKey, Outcome], key: str
+            ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The final archive of every run under `key`, named ``"<algorithm> seed <s>"``.
+
+    Parameters
+    ----------
+    outcomes : mapping
+        From :meth:`Campaign.outcomes`.
+    key : str
+        Campaign key.
+
+    Returns
+    -------
+    dict of str to (X, F)
+        Ready for :meth:`scmpaper.evaluation.reference.FairReference.including`.
+    """
+    return {f"{alg} seed {seed}": (o.X, o.F) for (k, alg, seed), o in outcomes.items()
+            if k == key}

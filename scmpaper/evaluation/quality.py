@@ -1,6 +1,6 @@
 """Quality of approximation fronts against a reference front, as the comparisons report it.
 
-Notebook 04 and ``bench/bench_moea_full_budget.py`` measure every front the same way: in
+Notebook 04 and ``bench/bench_fair_comparison.py`` measure every front the same way: in
 objectives normalised by the reference front's ideal and nadir points, the hypervolume as
 a ratio to the reference front's (reference point 1.1 in every normalised objective) and
 IGD+ to the reference front, both with moocore (exact, in C; cross-checked against

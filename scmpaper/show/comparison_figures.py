@@ -46,29 +46,33 @@ def curve_series(outcomes: Mapping, quality: Mapping, key: str, algorithms: Mapp
 
 def quality_curves(ax_hv: Axes, ax_igd: Axes, curves: Mapping[tuple[str, str, str], Curve],
                    title: str) -> None:
-    """Median line and interquartile band of each curve, HV above and IGD+ below.
+    """Median line and interquartile band of each curve, HV missed above and IGD+ below.
+
+    The hypervolume is drawn as what a front misses of the reference front's, ``1 - HV /
+    HV_ref``, on a log axis: against a reference that holds every method's output the ratio
+    is at most 1, and the differences that matter are in its fourth and fifth digits.
 
     Parameters
     ----------
     ax_hv, ax_igd : Axes
-        Where to draw the hypervolume ratio and IGD+.
+        Where to draw the hypervolume missed and IGD+.
     curves : mapping of (label, colour, line style) to Curve
         The series to draw.
     title : str
         Title above the HV axes.
     """
     for (label, color, style), (n, hv, igd) in curves.items():
-        for ax, vals in ((ax_hv, hv), (ax_igd, igd)):
+        for ax, vals in ((ax_hv, 1.0 - hv), (ax_igd, igd)):
             q1, med, q3 = np.percentile(vals, [25, 50, 75], axis=0)
             ax.plot(n, med, style, color=color, marker=".", label=label)
             if vals.shape[0] > 1:
                 ax.fill_between(n, q1, q3, color=color, alpha=0.25)
     ax_hv.set_title(title)
-    ax_hv.set_ylabel("HV / HV_ref")
+    ax_hv.set_ylabel("1 - HV / HV_ref (hypervolume missed)")
     ax_igd.set_ylabel("IGD+")
-    ax_igd.set_yscale("log")
     for ax in (ax_hv, ax_igd):
         ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.set_xlabel("objective evaluations")
 
 
@@ -83,11 +87,11 @@ def points(ax_hv: Axes, ax_igd: Axes, n: Sequence[int], quality: np.ndarray,
     n : sequence of int
         Evaluations of each result.
     quality : ndarray, shape (r, 2)
-        (HV ratio, IGD+) of each result.
+        (HV ratio, IGD+) of each result; drawn as ``1 - HV ratio`` and IGD+.
     label : str
         Legend label.
     """
-    ax_hv.plot(n, quality[:, 0], "k*", ms=12, label=label)
+    ax_hv.plot(n, 1.0 - quality[:, 0], "k*", ms=12, label=label)
     ax_igd.plot(n, quality[:, 1], "k*", ms=12, label=label)
 
 

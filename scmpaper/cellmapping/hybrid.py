@@ -1,11 +1,11 @@
-"""SCM followed by the continuous descent phase, as one method of a comparison at equal cost.
+"""SCM followed by the continuous descent phase: the method beyond the grid, as one run.
 
 :func:`scm_descent` runs :func:`scmpaper.cellmapping.scm.solve` and then
 :func:`scmpaper.cellmapping.polish.polish` from the centre of every kept cell; the
 :class:`SCMDescent` it returns counts the evaluations of both phases together and returns,
-as the evolutionary baselines do (:func:`scmpaper.evaluation.baseline.run_moea`), the
-non-dominated designs among everything it evaluated, with a history of that archive against
-evaluations for quality curves.
+as the evolutionary baselines of :mod:`scmpaper.evaluation.baseline` do, the non-dominated
+designs among everything it evaluated, with a history of that archive against evaluations
+for quality curves.
 """
 
 from __future__ import annotations
@@ -16,9 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ..cellmapping.polish import Polished, polish
-from ..cellmapping.scm import SCMResult, solve
-from .baseline import History
+from .polish import Polished, polish
+from .scm import SCMResult, solve
 
 #: The difference step of the comparisons (a thousandth of the box, see ``polish``'s ``h``).
 STEP = 1e-3
@@ -59,7 +58,7 @@ class SCMDescent:
         return self.polished.archive_F
 
     @property
-    def history(self) -> History:
+    def history(self) -> list[tuple[int, np.ndarray]]:
         """``(evaluations of both phases so far, archive front then)`` per descent iteration."""
         return [(self.scm.n_evaluations + n, F) for n, F in self.polished.history]
 
