@@ -125,7 +125,8 @@ def _check_set(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> tuple[np.nda
     return cells, np.where(np.isnan(F), np.inf, F)
 
 
-def fd_jacobian(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+def fd_jacobian(grid: CellGrid, cells: np.ndarray, F: np.ndarray,
+                rows: np.ndarray | None = None) -> np.ndarray:
     """Finite-difference Jacobian over the cell partition, from centre values only.
 
     Parameters
@@ -135,31 +136,37 @@ def fd_jacobian(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
         Sorted flat indices of the current cell set.
     F : ndarray, shape (n, k)
         Objective values at the centres (NaN is read as +inf).
+    rows : ndarray of int, shape (m,), optional
+        Positions in ``cells`` of the cells whose Jacobian is wanted (default: all); their
+        neighbours are still looked up in the whole set.
 
     Returns
     -------
-    J : ndarray, shape (n, k, q)
+    J : ndarray, shape (n, k, q) (or (m, k, q) with `rows`)
         ``J[i, :, j]`` approximates ``dF/dx_j`` at the centre of cell i, in the units of x:
         the central difference ``(F(c + w_j e_j) - F(c - w_j e_j)) / (2 w_j)`` where both axis
         neighbours are in ``cells`` with finite values, the one-sided difference where only one
         is, and zero where neither is (or where the cell's own value is not finite).
     """
     cells, F = _check_set(grid, cells, F)
-    n, k = F.shape
+    subset = rows is not None
+    rows = np.asarray(rows, dtype=np.int64) if subset else np.arange(cells.size)
+    n, k = rows.size, F.shape[1]
     J = np.zeros((n, k, grid.q))
     if n == 0:
         return J
     finite = np.all(np.isfinite(F), axis=1)
-    pos = positions(cells, grid.axis_neighbours(cells), grid.n_cells)
+    pos = positions(cells, grid.axis_neighbours(cells[rows]), grid.n_cells)
     ok = pos >= 0
     ok[ok] = finite[pos[ok]]
-    ok &= finite[:, None]
+    ok &= finite[rows, None]
+    F_own = F[rows] if subset else F
     for j, w in enumerate(grid.widths):
         lo_ok, hi_ok = ok[:, 2 * j], ok[:, 2 * j + 1]
         # Where a neighbour is missing use the cell's own value: the difference then becomes
         # one-sided with the right denominator below.
-        f_lo = np.where(lo_ok[:, None], F[pos[:, 2 * j]], F)
-        f_hi = np.where(hi_ok[:, None], F[pos[:, 2 * j + 1]], F)
+        f_lo = np.where(lo_ok[:, None], F[pos[:, 2 * j]], F_own)
+        f_hi = np.where(hi_ok[:, None], F[pos[:, 2 * j + 1]], F_own)
         span = (lo_ok.astype(float) + hi_ok) * w
         with np.errstate(invalid="ignore", divide="ignore"):
             J[:, :, j] = np.where((span > 0)[:, None], (f_hi - f_lo) / span[:, None], 0.0)
@@ -178,7 +185,8 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
                 backend: str = "fast", metric: str = "cells", max_step: float = 1.0,
                 boundary: str = "project", step_rule: str = "centre",
                 values_outside: ValuesOutside | None = None,
-                evaluate_points: PointValues | None = None) -> np.ndarray:
+                evaluate_points: PointValues | None = None,
+                rows: np.ndarray | None = None) -> np.ndarray:
     """The descent cell map (12) with the Fliege-Svaiter direction (13)-(14).
 
     Parameters
@@ -212,6 +220,11 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         (after refinement). Without it such a step maps straight to the sink.
     evaluate_points : callable, optional
         ``"trial"`` rule: objective values at arbitrary points (m, q); required there.
+    rows : ndarray of int, optional
+        Positions in ``cells`` of the cells to map (default: all); the others get the sink.
+        A cell's image depends only on the set within its reach (one cell for the
+        Jacobian, ``floor(max_step + 1/2)`` for the steps), which is what lets a block map
+        its own cells with the help of a halo it does not map (:mod:`.blocks`).
 
     Returns
     -------
@@ -253,8 +266,8 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
     if n == 0:
         return image
     finite = np.all(np.isfinite(F), axis=1)
-    idx = np.flatnonzero(finite)
-    J = fd_jacobian(grid, cells, F)[idx]
+    idx = np.flatnonzero(finite if rows is None else _subset_mask(n, rows) & finite)
+    J = fd_jacobian(grid, cells, F, rows=idx)
     if metric == "cells":
         V = fliege_svaiter(J * grid.widths, backend=backend)
     else:
@@ -327,7 +340,8 @@ def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndar
         t /= 2
 
 
-def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray,
+                  rows: np.ndarray | None = None) -> np.ndarray:
     """Gradient-free cell map: each cell goes to the neighbour that dominates it most.
 
     Parameters
@@ -337,6 +351,8 @@ def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarra
         Sorted flat indices of the current cell set.
     F : ndarray, shape (n, k)
         Objective values at the centres (NaN is read as +inf).
+    rows : ndarray of int, optional
+        Positions in ``cells`` of the cells to map (default: all); the others get the sink.
 
     Returns
     -------
@@ -362,21 +378,33 @@ def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarra
     finite = np.all(np.isfinite(F), axis=1)
     spread = np.ptp(F[finite], axis=0) if finite.any() else np.ones(F.shape[1])
     scale = np.where(spread > 0, spread, 1.0)
-    image[finite] = cells[finite]
-    best = np.zeros(n)
-    multi = grid.multi_index(cells)
+    sel = np.flatnonzero(finite if rows is None else _subset_mask(n, rows) & finite)
+    image[sel] = cells[sel]
+    F_sel = F[sel]
+    best = np.zeros(sel.size)
+    multi = grid.multi_index(cells[sel])
     for off in grid.neighbourhood_offsets():
         moved = multi + off
         ok = np.all((moved >= 0) & (moved < grid.divisions), axis=1)
         nb = np.where(ok, grid.ravel(moved), SINK)
         pos = positions(cells, nb, grid.n_cells)
         has = pos >= 0
-        Fn = np.full_like(F, np.inf)
+        Fn = np.full_like(F_sel, np.inf)
         Fn[has] = F[pos[has]]
-        dom = dominates(Fn, F) & finite
+        dom = dominates(Fn, F_sel)
         with np.errstate(invalid="ignore"):
-            score = np.where(dom, np.sum((F - Fn) / scale, axis=1), 0.0)
+            score = np.where(dom, np.sum((F_sel - Fn) / scale, axis=1), 0.0)
         better = dom & (score > best)
-        image[better] = nb[better]
+        image[sel[better]] = nb[better]
         best[better] = score[better]
     return image
+
+
+def _subset_mask(n: int, rows: np.ndarray) -> np.ndarray:
+    """Boolean mask (n,) of the positions ``rows``, checked."""
+    rows = np.asarray(rows, dtype=np.int64).reshape(-1)
+    if rows.size and (rows.min() < 0 or rows.max() >= n):
+        raise ValueError(f"rows must be positions in [0, {n}) of the cell set")
+    mask = np.zeros(n, dtype=bool)
+    mask[rows] = True
+    return mask

@@ -197,17 +197,49 @@ class _CentreCache:
     sits at ``(2 m + 1) (N_f / N)`` in units of half a finest cell, an integer; centres of
     different grids coincide exactly when these keys do (the middle subcell of an odd
     subdivision and its parent, for instance), so each point is evaluated once.
+
+    A point is evaluated at the coordinates of the coarsest round grid that has it as a centre
+    (:meth:`points`), whichever round asks for it first: the value of a point does not depend
+    on the order of evaluation, which is what lets a blocked round (:mod:`.blocks`) evaluate
+    the same point in several places and still agree with :func:`solve` bit for bit.
     """
 
-    def __init__(self, bounds: np.ndarray, finest: np.ndarray) -> None:
-        self.finest = finest
-        self.lattice = CellGrid(bounds, 2 * finest)  # index arithmetic of the key lattice
+    def __init__(self, bounds: np.ndarray, round_divisions: Sequence[np.ndarray]) -> None:
+        self.grids = [CellGrid(bounds, d) for d in round_divisions]
+        self.finest = self.grids[-1].divisions
+        self.lattice = CellGrid(bounds, 2 * self.finest)  # index arithmetic of the key lattice
         self.keys = np.zeros(0, dtype=np.int64)
         self.values: np.ndarray | None = None
 
     def key(self, grid: CellGrid, cells: np.ndarray) -> np.ndarray:
         ratio = self.finest // grid.divisions
         return self.lattice.flat_index((2 * grid.multi_index(cells) + 1) * ratio)
+
+    def points(self, keys: np.ndarray) -> np.ndarray:
+        """Designs (n, q) of ``keys``: centres on the coarsest round grid holding each point.
+
+        The grids holding a point as a centre are consecutive rounds (a centre survives a
+        subdivision only as the middle subcell of an odd one), so the first grid whose
+        half-cell lattice divides the key is the coarsest. One axis at a time, so that the
+        temporaries stay of length n.
+        """
+        lat = self.lattice.multi_index(keys)
+        X = np.empty(lat.shape, dtype=float)
+        todo = np.ones(lat.shape[0], dtype=bool)
+        for g in self.grids:
+            ratio = self.finest // g.divisions
+            here = todo.copy()
+            for j in range(lat.shape[1]):
+                col = lat[:, j]
+                here &= (col % ratio[j] == 0) & ((col // ratio[j]) % 2 == 1)
+            if here.any():
+                for j in range(lat.shape[1]):
+                    m = (lat[here, j] // ratio[j] - 1) // 2
+                    X[here, j] = g.lo[j] + (m + 0.5) * g.widths[j]  # as CellGrid.centres
+                todo &= ~here
+            if not todo.any():
+                break
+        return X
 
     def lookup(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions in the cache (or -1) of ``keys``."""
@@ -280,8 +312,8 @@ def _values(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
     pos = cache.lookup(keys)
     missing = pos < 0
     if np.any(missing):
-        new_keys, first = np.unique(keys[missing], return_index=True)
-        cache.insert(new_keys, evaluate(grid.centres(cells[missing][first]), desc))
+        new_keys = np.unique(keys[missing])
+        cache.insert(new_keys, evaluate(cache.points(new_keys), desc))
         pos = cache.lookup(keys)
     return cache.values[pos]
 
@@ -353,6 +385,69 @@ def _local_map(cells: np.ndarray, image: np.ndarray, n_cells: int) -> np.ndarray
     n = cells.size
     pos = cellmap.positions(cells, image, n_cells)
     return np.append(np.where(pos >= 0, pos, n), n)
+
+
+def _prepare(target: Solvable | Callable[[np.ndarray], np.ndarray], bounds: Any,
+             divisions: Any, refine: Any
+             ) -> tuple[Callable, CellGrid, list[np.ndarray], list[np.ndarray]]:
+    """Checked (fun, first grid, refinement factors, divisions of every round's grid)."""
+    fun, bounds, divisions, refine = _unpack(target, bounds, divisions, refine)
+    grid = CellGrid(as_bounds(bounds), divisions)
+    factors = [np.array(f, dtype=np.int64) for f in as_rounds(refine, grid.q)]
+    finest_py = [int(d) * math.prod(int(f[j]) for f in factors)
+                 for j, d in enumerate(grid.divisions)]
+    if math.prod(2 * d for d in finest_py) > 2**62:
+        raise ValueError("divisions and refine give more than 2^61 finest cells")
+    round_divisions = [grid.divisions.copy()]
+    for f in factors:
+        round_divisions.append(round_divisions[-1] * f)
+    return fun, grid, factors, round_divisions
+
+
+def _round_map(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
+              evaluate: _BatchEvaluator, desc: str, *, cell_map: str, descent_backend: str,
+              metric: str, max_step: float, step_rule: str,
+              rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Centre values and cell map of one round on the cell set ``cells``.
+
+    What :func:`solve` does on a whole round and a block of :mod:`.blocks` does on its block
+    and halo: values through the cache (each point once), then the descent or dominance map
+    with values of cells outside the set from the cache too.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        The round's grid.
+    cells : ndarray of int64, shape (n,)
+        The cell set, sorted.
+    cache : _CentreCache
+        Values already known; new ones are added.
+    evaluate : _BatchEvaluator
+        Evaluates and counts the missing points.
+    desc : str
+        Label of the progress bars.
+    cell_map, descent_backend, metric, max_step, step_rule
+        As in :func:`solve`.
+    rows : ndarray of int, optional
+        Positions in ``cells`` of the cells to map (default all); the others map to the sink.
+
+    Returns
+    -------
+    F : ndarray, shape (n, k)
+        Centre values, non-finite as +inf.
+    image : ndarray of int64, shape (n,)
+        The cell map.
+    """
+    F = _values(grid, cells, cache, evaluate, desc)
+    if cell_map == "descent":
+        image = cellmap.descent_map(
+            grid, cells, F, backend=descent_backend, metric=metric, max_step=max_step,
+            step_rule=step_rule, rows=rows,
+            values_outside=lambda c: _values(grid, c, cache, evaluate, desc),
+            evaluate_points=lambda X: evaluate(X, desc + " (trial points)"))
+    else:
+        image = cellmap.dominance_map(grid, cells, F, rows=rows)
+    return F, image
 
 
 def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
@@ -441,20 +536,14 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     >>> bool(np.all(np.abs(res.pareto_set[:, 0] - res.pareto_set[:, 1]) < 0.1))
     True
     """
-    fun, bounds, divisions, refine = _unpack(fun, bounds, divisions, refine)
-    bounds = as_bounds(bounds)
-    grid = CellGrid(bounds, divisions)
-    factors = [np.array(f, dtype=np.int64) for f in as_rounds(refine, grid.q)]
+    fun, grid, factors, round_divisions = _prepare(fun, bounds, divisions, refine)
     chunk_size = _check_executor(chunk_size, executor)
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
     budget = as_budget(max_memory)
-    finest_py = [int(d) * math.prod(int(f[j]) for f in factors)
-                 for j, d in enumerate(grid.divisions)]
-    if math.prod(2 * d for d in finest_py) > 2**62:
-        raise ValueError("divisions and refine give more than 2^61 finest cells")
-    finest = np.array(finest_py, dtype=np.int64)
-    cache = _CentreCache(bounds, finest)
+    options = {"cell_map": cell_map, "descent_backend": descent_backend, "metric": metric,
+               "max_step": max_step, "step_rule": step_rule}
+    cache = _CentreCache(grid.bounds, round_divisions)
     evaluate = _BatchEvaluator(fun, chunk_size, executor, progress)
 
     # Probe one centre first, without enumerating the grid: a wrong output is reported, and
@@ -476,15 +565,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
             _check_round(r, n_sub, grid.q, k, budget, cached=cache.nbytes)
             grid, cells = grid.subdivide(kept, factors[r - 1])
         desc = f"SCM round {r}"
-        F = _values(grid, cells, cache, evaluate, desc)
-        if cell_map == "descent":
-            image = cellmap.descent_map(
-                grid, cells, F, backend=descent_backend, metric=metric, max_step=max_step,
-                step_rule=step_rule,
-                values_outside=lambda c, g=grid, d=desc: _values(g, c, cache, evaluate, d),
-                evaluate_points=lambda X, d=desc: evaluate(X, d + " (trial points)"))
-        else:
-            image = cellmap.dominance_map(grid, cells, F)
+        F, image = _round_map(grid, cells, cache, evaluate, desc, **options)
         un = unravel(_local_map(cells, image, grid.n_cells), sink=cells.size)
         cand = np.flatnonzero(un.periodic[:-1])
         kept_pos = cand[nondominated(F[cand])]
