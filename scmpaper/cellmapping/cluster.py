@@ -329,17 +329,25 @@ class _Dask:
     def min_blocks(self) -> int:
         return 4 * sum(max(1, w.get("nthreads", 1)) for w in self._workers().values())
 
+    def _shared(self, value: Any, key: str) -> Any:
+        """`value` on every worker: a task of its own, copied to all workers.
+
+        A task, not scattered data, so that the scheduler keeps it and can recompute it if
+        every copy is lost; on every worker, so that no worker is preferred for the blocks
+        by holding their inputs (the scheduler places a task near its dependencies).
+        """
+        future = self.client.submit(_identity, value, key=key, pure=False)
+        self.distributed.wait(future)
+        self.client.replicate([future])
+        return future
+
     def start(self, fun: Callable) -> None:
-        # A task of its own, not scattered data: the scheduler keeps it and can recompute it
-        # when the worker holding it is lost.
-        self.fun_future = self.client.submit(_identity, fun, key=f"{self.token}-problem",
-                                             pure=False)
+        self.fun_future = self._shared(fun, f"{self.token}-problem")
 
     def run(self, spec: RoundSpec, blocks: list[Block], bar: tqdm) -> list[BlockResult]:
         client, ac = self.client, self.distributed.as_completed
         spec = RoundSpec(**{**spec.__dict__, "cancel": self.event.name})
-        spec_future = client.submit(_identity, spec, key=f"{self.token}-r{spec.r}-spec",
-                                    pure=False)
+        spec_future = self._shared(spec, f"{self.token}-r{spec.r}-spec")
         futures = {client.submit(_block_task, self.fun_future, spec_future, b, pure=False,
                                  key=f"{self.token}-r{spec.r}-b{b.index}"): b for b in blocks}
         results: list[BlockResult | None] = [None] * len(blocks)
