@@ -7,7 +7,8 @@ Int. J. Dynam. Control 1:231-238 (2013), and a tool to use its method on your ow
 The package in layers, bottom to top (each imports only from layers below it)::
 
     cellmapping/   the method: grid and cells, cell maps, Hsu's unravelling,
-                   Fliege-Svaiter directions, the non-dominance filter, solve()
+                   Fliege-Svaiter directions, the non-dominance filter, solve(),
+                   solve_blocked() (block by block, on a Dask cluster)
     control/       the control half: plants, controllers, delays (CTA), exact and
                    sampled step responses, LQR, the objective registry
     problems/      the join: a problem = bounds + grid + evaluate(X) + response(x)
@@ -35,7 +36,7 @@ except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
 # the method
-from .cellmapping import CellGrid, SCMResult, nondominated, solve  # noqa: E402
+from .cellmapping import CellGrid, SCMResult, nondominated, solve, solve_blocked  # noqa: E402
 
 # choosing a design
 from .evaluation.decision import closest_to_ideal, constraint_mask, knee_point  # noqa: E402
@@ -56,7 +57,7 @@ from .show.views import linked_view  # noqa: E402
 __all__ = [
     "__version__",
     # method
-    "CellGrid", "SCMResult", "nondominated", "solve",
+    "CellGrid", "SCMResult", "nondominated", "solve", "solve_blocked",
     # problems
     "LQRDelayProblem", "PIDProblem", "Problem", "lqr_foptd", "pid_oscillator", "pid_problem",
     # decision

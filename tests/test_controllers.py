@@ -10,7 +10,13 @@ import numpy as np
 import pytest
 
 from scmpaper.control.continuous import step_response
-from scmpaper.control.controllers import STRUCTURES, controller_basis, controller_closed_loop
+from scmpaper.control.controllers import (
+    FILTERED,
+    STRUCTURES,
+    controller_basis,
+    controller_closed_loop,
+    controller_response,
+)
 
 # DC motor speed (CTMS): relative degree 2
 MOTOR = control.tf([0.01], [0.005, 0.06, 0.1001])
@@ -21,11 +27,27 @@ s = control.tf("s")
 T = np.linspace(0.0, 3.0, 301)
 
 GAINS = {"pid": [40.0, 60.0, 2.0], "pid_error": [40.0, 60.0, 2.0], "pidf": [40.0, 60.0, 2.0],
-         "pi": [40.0, 60.0], "pd": [40.0, 2.0]}
+         "pi": [40.0, 60.0], "pd": [40.0, 2.0], "pidf_t": [40.0, 60.0, 2.0, 0.02],
+         "pidf_tb": [40.0, 60.0, 2.0, 0.02, 0.6], "pidf_tbc": [40.0, 60.0, 2.0, 0.02, 0.6, 0.3]}
+
+
+def _two_dof(g, plant):
+    """(Y/R, U/R, C) of u = C_r r - C y, both built from scratch."""
+    kp, ki, kd, tf = g[:4]
+    b = g[4] if len(g) > 4 else 1.0
+    c = g[5] if len(g) > 5 else 0.0
+    D = kd * s / (1 + tf * s)
+    C = kp + ki / s + D
+    Cr = kp * b + ki / s + c * D
+    yr = control.minreal(Cr * plant / (1 + C * plant), verbose=False)
+    ur = control.minreal(Cr / (1 + C * plant), verbose=False)
+    return yr, ur, C
 
 
 def _reference(structure, g, plant):
     """(Y/R, U/R or None, C) by block algebra."""
+    if structure in FILTERED:
+        return _two_dof(g, plant)
     kp = g[0]
     ki = g[1] if structure in ("pid", "pid_error", "pidf", "pi") else 0.0
     kd = g[-1] if structure != "pi" else 0.0
@@ -77,8 +99,43 @@ def test_basis_is_the_controller_frequency_response():
     w = np.logspace(-2, 3, 50)
     for structure, g in GAINS.items():
         _, _, C = _reference(structure, np.array(g), MOTOR)
-        got = np.array(g) @ controller_basis(structure, 1j * w, N)
-        np.testing.assert_allclose(got, C(1j * w), rtol=1e-12)
+        got = controller_response(structure, np.array([g, g]), 1j * w, N)
+        np.testing.assert_allclose(got[1], C(1j * w), rtol=1e-12)
+        pointwise = controller_response(structure, np.tile(g, (w.size, 1)), 1j * w, N,
+                                        pointwise=True)
+        np.testing.assert_allclose(pointwise, C(1j * w), rtol=1e-12)
+        if structure in FILTERED:
+            with pytest.raises(ValueError, match="not linear"):
+                controller_basis(structure, 1j * w, N)
+        else:
+            np.testing.assert_allclose(np.array(g) @ controller_basis(structure, 1j * w, N),
+                                       C(1j * w), rtol=1e-12)
+
+
+@pytest.mark.parametrize("structure", FILTERED)
+def test_filtered_structures_on_a_relative_degree_one_plant(structure):
+    g = np.array(GAINS[structure])
+    g[:3] = [3.0, 2.0, 0.5]
+    loops = controller_closed_loop(LAG, g[None], structure)
+    yr, ur, _ = _two_dof(g, LAG)
+    for row, D, ref in ((loops.C, loops.D, yr), (loops.Cu, loops.Du, ur)):
+        got = step_response(loops.A, loops.B, row, D, T)[0]
+        want = control.step_response(ref, T).outputs
+        np.testing.assert_allclose(got, want, atol=1e-8 * max(1.0, np.abs(want).max()))
+
+
+def test_set_point_weights_only_move_the_reference_path():
+    # b = 1, c = 0 is "pidf_t"; the poles never depend on b or c
+    g6 = np.array([[40.0, 60.0, 2.0, 0.02, 1.0, 0.0], [40.0, 60.0, 2.0, 0.02, 0.2, 0.9]])
+    six = controller_closed_loop(MOTOR, g6, "pidf_tbc")
+    four = controller_closed_loop(MOTOR, g6[:1, :4], "pidf_t")
+    five = controller_closed_loop(MOTOR, g6[:, :5], "pidf_tb")
+    for M in ("A", "B", "C", "Cu", "Du"):
+        np.testing.assert_allclose(getattr(six, M)[0], getattr(four, M)[0], rtol=1e-14)
+    np.testing.assert_allclose(six.A[1], five.A[1], rtol=1e-14)
+    np.testing.assert_allclose(np.sort_complex(six.poles()[1]), np.sort_complex(six.poles()[0]))
+    with pytest.raises(ValueError, match="T_f must be > 0"):
+        controller_closed_loop(MOTOR, [[1.0, 1.0, 1.0, 0.0]], "pidf_t")
 
 
 def test_bad_input():

@@ -8,10 +8,13 @@ GAIO.jl, in the order the method uses them:
 * :mod:`.cellmap` -- the descent cell map (12) and the gradient-free dominance map;
 * :mod:`.unravel` -- Hsu's unravelling algorithm: groups, periods, step numbers;
 * :mod:`.pareto` -- dominance (Definition 1) and the exact non-dominance filter;
-* :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement.
+* :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement;
+* :mod:`.blocks` and :mod:`.cluster` -- :func:`solve_blocked`: the same rounds block by
+  block, each with a halo, in bounded memory, in this process or on a Dask cluster.
 """
 
 from .cellmap import descent_map, dominance_map
+from .cluster import solve_blocked
 from .descent import fliege_svaiter
 from .grid import SINK, CellGrid
 from .pareto import dominates, nondominated
@@ -20,4 +23,4 @@ from .unravel import Unravelled, unravel
 
 __all__ = ["SINK", "CellGrid", "RoundInfo", "SCMResult", "Solvable", "Unravelled",
            "descent_map", "dominance_map", "dominates", "fliege_svaiter", "nondominated",
-           "solve", "unravel"]
+           "solve", "solve_blocked", "unravel"]

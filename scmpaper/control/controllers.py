@@ -208,7 +208,22 @@ STRUCTURES: dict[str, tuple[tuple[str, ...], str]] = {
     "pi": (("k_p", "k_i"), "u = kp e + ki int e; any strictly proper plant"),
     "pd": (("k_p", "k_d"),
            "u = kp e - kd y' (derivative on the output); needs relative degree >= 2"),
+    "pidf_t": (("k_p", "k_i", "k_d", "T_f"),
+               "u = kp e + ki int e - kd s / (1 + T_f s) y (derivative on the output through "
+               "a first order filter, T_f > 0 a design variable); any strictly proper plant"),
+    "pidf_tb": (("k_p", "k_i", "k_d", "T_f", "b"),
+                "u = kp (b r - y) + ki int e - kd s / (1 + T_f s) y (set-point weight b on the "
+                "proportional term); any strictly proper plant"),
+    "pidf_tbc": (("k_p", "k_i", "k_d", "T_f", "b", "c"),
+                 "u = kp (b r - y) + ki int e + kd s / (1 + T_f s) (c r - y) (set-point "
+                 "weights b and c); any strictly proper plant"),
 }
+
+#: Structures with a derivative filter whose time constant T_f is a design variable. Their
+#: set-point weights b and c act on the reference only, so the feedback path, the one the
+#: frequency objectives see, is ``C(s) = kp + ki / s + kd s / (1 + T_f s)`` for all three;
+#: it is not linear in T_f (see :func:`controller_response`).
+FILTERED = ("pidf_t", "pidf_tb", "pidf_tbc")
 
 
 def check_structure(structure: str) -> str:
@@ -255,8 +270,17 @@ def controller_basis(structure: str, s: np.ndarray, filter_N: float = 10.0) -> n
     Returns
     -------
     ndarray of complex, shape (q, m)
+
+    Raises
+    ------
+    ValueError
+        For the structures of :data:`FILTERED`, whose ``C(s)`` is not linear in T_f; use
+        :func:`controller_response` for them.
     """
     check_structure(structure)
+    if structure in FILTERED:
+        raise ValueError(f"controller {structure!r} is not linear in its variables (T_f); "
+                         f"use controller_response")
     s = np.asarray(s, dtype=complex)
     one = np.ones_like(s)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -264,6 +288,45 @@ def controller_basis(structure: str, s: np.ndarray, filter_N: float = 10.0) -> n
         if structure == "pidf":
             terms["k_d"] = s / (1.0 + s / filter_N)
     return np.stack([terms[v] for v in STRUCTURES[structure][0]])
+
+
+def controller_response(structure: str, gains: np.ndarray, s: np.ndarray,
+                        filter_N: float = 10.0, *, pointwise: bool = False) -> np.ndarray:
+    """Feedback-path frequency response ``C(s)`` of a batch of controllers.
+
+    The loop broken at the plant input: set-point weights and the choice of derivative on
+    the error or on the output do not enter. For the linear structures this is
+    ``gains @ controller_basis(...)``; for those of :data:`FILTERED` it is
+    ``kp + ki / s + kd s / (1 + T_f s)``.
+
+    Parameters
+    ----------
+    structure : str
+        A key of :data:`STRUCTURES`.
+    gains : ndarray, shape (n, q)
+        Rows of the structure's variables.
+    s : ndarray of complex, shape (m,)
+        Points of the complex plane (``j omega``); with ``pointwise=True``, m = n.
+    filter_N : float
+        Derivative filter cut-off N (rad/s) of "pidf".
+    pointwise : bool
+        Pair design ``gains[i]`` with ``s[i]`` instead of taking every pair.
+
+    Returns
+    -------
+    ndarray of complex, shape (n, m), or (n,) with ``pointwise=True``
+    """
+    check_structure(structure)
+    gains = np.asarray(gains, dtype=float)
+    s = np.asarray(s, dtype=complex)
+    if structure not in FILTERED:
+        basis = controller_basis(structure, s, filter_N)  # (q, m)
+        return np.einsum("nq,qn->n", gains, basis) if pointwise else gains @ basis
+    kp, ki, kd, tf = (gains[:, j] for j in range(4))
+    if not pointwise:
+        kp, ki, kd, tf, s = kp[:, None], ki[:, None], kd[:, None], tf[:, None], s[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return kp + ki / s + kd * s / (1.0 + tf * s)
 
 
 def _relative_degree_two(B: np.ndarray, C: np.ndarray, D: float, structure: str) -> None:
@@ -278,7 +341,9 @@ def controller_closed_loop(plant: control.StateSpace | control.TransferFunction,
                            filter_N: float = 10.0) -> ClosedLoop:
     """Closed loops of `plant` under one of the controller structures of :data:`STRUCTURES`.
 
-    "pid" is :func:`pid_closed_loop` itself (law (24) of the paper). The others
+    "pid" is :func:`pid_closed_loop` itself (law (24) of the paper). The structures of
+    :data:`FILTERED` have the state ``[x, z, xf]`` with the filter state ``xf`` obeying
+    ``T_f xf' = c r - y - xf`` (``c = 0`` unless it is a variable). The others
     add their controller states after the plant state x: the integrator
     ``z = int (r - y)`` ("pid_error", "pidf", "pi") and the derivative filter
     state ``xf`` with ``xf' = -N xf + e`` ("pidf", whose derivative term is
@@ -309,6 +374,8 @@ def controller_closed_loop(plant: control.StateSpace | control.TransferFunction,
     check_structure(structure)
     if structure == "pid":
         return pid_closed_loop(plant, gains)
+    if structure in FILTERED:
+        return _filtered_closed_loop(plant, gains, structure)
     A, B, C, D = siso_matrices(plant)
     names = STRUCTURES[structure][0]
     gains = np.asarray(gains, dtype=float)
@@ -359,6 +426,52 @@ def controller_closed_loop(plant: control.StateSpace | control.TransferFunction,
         w0[:, :s] = kd[:, None] * B
         Bcl = Bcl + np.einsum("nij,nj->ni", Acl, w0)
         Du = Du + np.einsum("ni,ni->n", Ku, w0)
+    Ccl = np.zeros((n, S))
+    Ccl[:, :s] = C
+    return ClosedLoop(A=Acl, B=Bcl, C=Ccl, D=np.zeros(n), Cu=Ku, Du=Du)
+
+
+def _filtered_closed_loop(plant: control.StateSpace | control.TransferFunction,
+                          gains: np.ndarray, structure: str) -> ClosedLoop:
+    """Closed loops of the structures of :data:`FILTERED`: state ``[x, z, xf]``.
+
+    With ``e_d = c r - y`` the filter state obeys ``T_f xf' = e_d - xf``, so that
+    ``(e_d - xf) / T_f = s / (1 + T_f s) e_d``, and
+    ``u = kp (b r - y) + ki z + kd (e_d - xf) / T_f``; "pidf_t" has ``b = 1, c = 0``,
+    "pidf_tb" has ``c = 0``.
+    """
+    A, B, C, D = siso_matrices(plant)
+    names = STRUCTURES[structure][0]
+    gains = np.asarray(gains, dtype=float)
+    if gains.ndim != 2 or gains.shape[1] != len(names):
+        raise ValueError(f"gains must have shape (n, {len(names)}) as rows {list(names)} for "
+                         f"controller {structure!r}; got {gains.shape}")
+    if D != 0.0:
+        raise ValueError("plant must be strictly proper (D = 0)")
+    n, s = gains.shape[0], A.shape[0]
+    kp, ki, kd, tf = (gains[:, j] for j in range(4))
+    if np.any(~(tf > 0)):
+        raise ValueError(f"T_f must be > 0 (the derivative filter's time constant); got "
+                         f"{tf[~(tf > 0)][:3].tolist()}")
+    b = gains[:, 4] if gains.shape[1] > 4 else np.ones(n)
+    c = gains[:, 5] if gains.shape[1] > 5 else np.zeros(n)
+    g = kd / tf
+    S = s + 2
+    Ku = np.zeros((n, S))
+    Ku[:, :s] = -(kp + g)[:, None] * C
+    Ku[:, s] = ki
+    Ku[:, s + 1] = -g
+    Du = kp * b + g * c
+    Acl = np.zeros((n, S, S))
+    Acl[:, :s, :s] = A
+    Acl[:, :s, :] += B[None, :, None] * Ku[:, None, :]
+    Acl[:, s, :s] = -C  # z' = r - y
+    Acl[:, s + 1, :s] = -C[None, :] / tf[:, None]  # T_f xf' = c r - y - xf
+    Acl[:, s + 1, s + 1] = -1.0 / tf
+    Bcl = np.zeros((n, S))
+    Bcl[:, :s] = Du[:, None] * B
+    Bcl[:, s] = 1.0
+    Bcl[:, s + 1] = c / tf
     Ccl = np.zeros((n, S))
     Ccl[:, :s] = C
     return ClosedLoop(A=Acl, B=Bcl, C=Ccl, D=np.zeros(n), Cu=Ku, Du=Du)

@@ -9,7 +9,10 @@ paper and other plants:
   instance is :func:`pid_oscillator`;
 * :class:`LQRDelayProblem` (:mod:`.lqr_weights`): the LQR weights of a plant with an input
   delay of whole samples under digital control; the paper's Sect. 4.1 instance is
-  :func:`lqr_foptd`.
+  :func:`lqr_foptd`;
+* :func:`oscillator_gains` and :func:`dc_motor_gains` (:mod:`.more_gains`): one plant with
+  3 to 6 controller parameters (the derivative filter and set-point weights added to the
+  gains), for problems beyond the paper's three.
 
 Both take their objectives by name from :data:`scmpaper.control.objectives.REGISTRY`
 (default ``("t_p", "M_p", "e_IAE")``, MOP (15)).
@@ -17,7 +20,8 @@ Both take their objectives by name from :data:`scmpaper.control.objectives.REGIS
 
 from .base import LoopFrequency, Problem, StepResponse
 from .lqr_weights import LQRDelayProblem, lqr_foptd
+from .more_gains import dc_motor_gains, oscillator_gains
 from .pid_gains import PIDProblem, pid_oscillator, pid_problem
 
 __all__ = ["LQRDelayProblem", "LoopFrequency", "PIDProblem", "Problem", "StepResponse",
-           "lqr_foptd", "pid_oscillator", "pid_problem"]
+           "dc_motor_gains", "lqr_foptd", "oscillator_gains", "pid_oscillator", "pid_problem"]

@@ -20,11 +20,12 @@ from .._checks import as_designs, positive, whole_number
 from ..control import continuous
 from ..control import objectives as obj
 from ..control.controllers import (
+    FILTERED,
     STRUCTURES,
     ClosedLoop,
     check_structure,
-    controller_basis,
     controller_closed_loop,
+    controller_response,
     siso_matrices,
 )
 from ..control.delay import cta_input_delay_matrices
@@ -51,7 +52,10 @@ class PIDProblem(Problem):
 
     The design variables are those of the controller structure
     (:data:`scmpaper.control.controllers.STRUCTURES`): ``[kp, ki, kd]`` for "pid" (law (24),
-    the default), "pid_error" and "pidf", ``[kp, ki]`` for "pi", ``[kp, kd]`` for "pd".
+    the default), "pid_error" and "pidf", ``[kp, ki]`` for "pi", ``[kp, kd]`` for "pd", and
+    with the filter time constant and set-point weights as variables ``[kp, ki, kd, T_f]``
+    ("pidf_t"), ``[kp, ki, kd, T_f, b]`` ("pidf_tb") and ``[kp, ki, kd, T_f, b, c]``
+    ("pidf_tbc").
     The objectives are any of :data:`scmpaper.control.objectives.REGISTRY` of the unit step
     response on ``[0, t_final]`` and of the loop ``L = C P e^{-s delay}``; t_p, M_p and
     e_IAE come from the closed-form response (exact peak and exact integral, see
@@ -105,6 +109,9 @@ class PIDProblem(Problem):
                              f"{self.controller!r}; got {self.n_var}")
         if self.plant is None:
             raise ValueError("plant must be given")
+        if self.controller in FILTERED and not self.bounds[3, 0] > 0:
+            raise ValueError(f"bounds[3] (T_f, the derivative filter's time constant) must be "
+                             f"> 0; got [{self.bounds[3, 0]:g}, {self.bounds[3, 1]:g}]")
         self.t_final = positive(self.t_final, "t_final")
         self.delay = positive(self.delay, "delay", allow_zero=True)
         self.filter_N = positive(self.filter_N, "filter_N")
@@ -141,7 +148,8 @@ class PIDProblem(Problem):
         """Fewest samples the sampled objectives need on ``[0, t_final]``.
 
         At least 101, and 4 samples per fastest time constant: of the plant's poles, of the
-        derivative filter (``1 / filter_N``, structure "pidf") and of the delay
+        derivative filter (``1 / filter_N``, structure "pidf"; the smallest ``T_f`` of the box
+        for the structures with ``T_f`` as a variable) and of the delay
         (``delay / 10``); the closed loop of a high-gain design can be faster still, so this
         is a floor, not a guarantee of accuracy.
 
@@ -152,6 +160,8 @@ class PIDProblem(Problem):
         rates = [float(np.max(np.abs(np.linalg.eigvals(self._A)), initial=0.0))]
         if self.controller == "pidf":
             rates.append(self.filter_N)
+        if self.controller in FILTERED:
+            rates.append(1.0 / self.bounds[3, 0])  # the fastest filter of the box
         if self.delay > 0:
             rates.append(10.0 / self.delay)
         need = 4.0 * self.t_final * max(rates) + 1.0
@@ -185,6 +195,8 @@ class PIDProblem(Problem):
         mags = list(mags[mags > 1e-12]) + [1.0 / self.t_final]
         if self.controller == "pidf":
             mags.append(self.filter_N)
+        if self.controller in FILTERED:
+            mags += [1.0 / self.bounds[3, 0], 1.0 / self.bounds[3, 1]]
         if self.delay > 0:
             mags.append(1.0 / self.delay)
         return 1e-2 * min(mags), 1e3 * max(mags), 60
@@ -260,11 +272,9 @@ class PIDProblem(Problem):
         ndarray of complex, shape (n, m) or (n,)
         """
         w = np.asarray(omega, dtype=float)
-        basis = controller_basis(self.controller, 1j * w, self.filter_N)  # (q, m)
+        Cw = controller_response(self.controller, X, 1j * w, self.filter_N, pointwise=pointwise)
         P = self.plant_response(w)
-        if pointwise:
-            return np.einsum("nq,qn->n", X, basis) * P
-        return (X @ basis) * P[None, :]
+        return Cw * (P if pointwise else P[None, :])
 
     def responses(self, X: np.ndarray, *, n_points: int | None = None) -> StepResponse:
         """Closed-form step responses of a batch of designs on ``[0, t_final]``.
