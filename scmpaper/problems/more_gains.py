@@ -52,6 +52,9 @@ def _ladder(q: int, gain_bounds: Sequence[Sequence[float]], gain_divisions: Sequ
     if divisions is None:
         divisions = (*gain_divisions, *(extra_box[v][1] for v in names))
     divisions = tuple(int(d) for d in divisions)
+    if len(tuple(gain_divisions)) != 3:
+        raise ValueError(f"gain_divisions must have 3 entries (k_p, k_i, k_d); got "
+                         f"{len(tuple(gain_divisions))}")
     if len(divisions) != q:
         raise ValueError(f"divisions must have {q} entries (one per variable "
                          f"{list(STRUCTURES[structure][0])}); got {len(divisions)}")
@@ -59,6 +62,7 @@ def _ladder(q: int, gain_bounds: Sequence[Sequence[float]], gain_divisions: Sequ
 
 
 def oscillator_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
+                     gain_divisions: Sequence[int] = SECT42["divisions"],
                      refine: Sequence[Sequence[int]] = (),
                      objectives: tuple[str, ...] = obj.DEFAULT) -> PIDProblem:
     """The oscillator of Sect. 4.2 under a controller with `q` design variables.
@@ -69,8 +73,10 @@ def oscillator_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
         Design variables: ``[kp, ki, kd]`` (the paper's law (24), structure "pid"), with
         ``T_f`` ("pidf_t"), with ``b`` ("pidf_tb"), with ``c`` ("pidf_tbc").
     divisions : sequence of int, optional
-        Cells per variable of the first grid; default the paper's 30 x 18 x 8 for the gains
-        and :data:`EXTRA` for the others.
+        Cells per variable of the first grid; default `gain_divisions` for the gains and
+        :data:`EXTRA` for the others.
+    gain_divisions : sequence of 3 int
+        Cells of the gains' axes when `divisions` is not given; the paper's 30 x 18 x 8.
     refine : sequence of sequence of int
         Refinement rounds (default none).
     objectives : tuple of str
@@ -95,8 +101,7 @@ def oscillator_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
     >>> p.evaluate([40.0, 2.8796, 1.9792, 0.002, 1.0]).round(3)
     array([[20.   ,  0.   ,  0.274]])
     """
-    structure, bounds, divisions = _ladder(q, SECT42["bounds"], SECT42["divisions"],
-                                           divisions)
+    structure, bounds, divisions = _ladder(q, SECT42["bounds"], gain_divisions, divisions)
     return pid_problem(oscillator(SECT42["omega_n"], SECT42["zeta"]), bounds, divisions,
                        controller=structure, objectives=objectives, refine=tuple(refine),
                        t_final=SECT42["t_final"],
@@ -108,6 +113,7 @@ DC_MOTOR = ((0.01,), (0.005, 0.06, 0.1001))
 
 
 def dc_motor_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
+                   gain_divisions: Sequence[int] = (10, 10, 8),
                    refine: Sequence[Sequence[int]] = (),
                    objectives: tuple[str, ...] = ("ITAE", "M_p", "u_max", "phase_margin")
                    ) -> PIDProblem:
@@ -118,8 +124,10 @@ def dc_motor_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
     q : {3, 4, 5, 6}
         Design variables, as for :func:`oscillator_gains`.
     divisions : sequence of int, optional
-        Cells per variable of the first grid; default 10 x 10 x 8 for the gains (notebook
-        05's grid) and :data:`EXTRA` for the others.
+        Cells per variable of the first grid; default `gain_divisions` for the gains and
+        :data:`EXTRA` for the others.
+    gain_divisions : sequence of 3 int
+        Cells of the gains' axes when `divisions` is not given; notebook 05's 10 x 10 x 8.
     refine : sequence of sequence of int
         Refinement rounds (default none).
     objectives : tuple of str
@@ -139,7 +147,7 @@ def dc_motor_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
     ('k_p', 'k_i', 'k_d', 'T_f')
     """
     structure, bounds, divisions = _ladder(q, ((1.0, 200.0), (1.0, 300.0), (0.1, 10.0)),
-                                           (10, 10, 8), divisions,
+                                           gain_divisions, divisions,
                                            {"T_f": ((0.005, 0.05), 6)})
     return pid_problem(control.tf(*DC_MOTOR), bounds, divisions, controller=structure,
                        objectives=objectives, refine=tuple(refine), t_final=3.0,
