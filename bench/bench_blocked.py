@@ -125,13 +125,14 @@ def main(argv: list[str] | None = None) -> None:
           f"{args.max_memory:g} GiB; load average {os.getloadavg()[0]:.1f} at the start")
     rows = []
     print(f"{'run':>22s} {'cells':>12s} {'wall s':>8s} {'evals/s':>10s} {'evals/cell':>10s} "
-          f"{'peak MiB':>9s} {'driver MiB':>10s} {'Pareto':>7s} {'digest':>13s}")
+          f"{'peak MiB':>9s} {'driver MiB':>10s} {'Pareto':>7s} {'digest':>13s} {'load':>5s}")
 
     def show(name, r, peak, driver="-"):
+        # the 1-minute load average at the end of the run: other processes on the machine
         print(f"{name:>22s} {r['cells']:12,d} {r['seconds']:8.1f} "
               f"{r['n_evaluations'] / r['seconds']:10.3g} {r['n_evaluations'] / r['cells']:10.3f} "
               f"{peak / 2**20:9.0f} {driver if driver == '-' else f'{driver / 2**20:.0f}':>10s} "
-              f"{r['n_pareto']:7d} {r['digest']:>13s}", flush=True)
+              f"{r['n_pareto']:7d} {r['digest']:>13s} {os.getloadavg()[0]:5.1f}", flush=True)
 
     for n in sizes:
         if n <= args.in_memory_max:

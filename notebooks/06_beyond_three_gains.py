@@ -83,8 +83,9 @@ u_ref = control.step_response(control.minreal(Cr / (1 + C * p6.plant), verbose=F
 loop = p6.closed_loop(x[None])
 y = step_response(loop.A, loop.B, loop.C, loop.D, t)[0]
 u = step_response(loop.A, loop.B, loop.Cu, loop.Du, t)[0]
-print(f"largest difference: y {np.abs(y - y_ref).max():.0e}, "
-      f"u {np.abs(u - u_ref).max() / np.abs(u_ref).max():.0e} (relative)")
+print("y agrees to 1e-10:", bool(np.abs(y - y_ref).max() < 1e-10),
+      "| u agrees to 1e-10 of its peak:", bool(np.abs(u - u_ref).max() < 1e-10 * np.abs(u).max()),
+      f"| u(0+) = {u[0]:.1f} = k_p b + k_d c / T_f = {kp * b + kd * c / tf:.1f}")
 
 # %% [markdown]
 # ## What each added variable costs SCM
@@ -147,7 +148,7 @@ for q, r in scm_runs.items():
 # budget of 4 MiB a block. The halos cost evaluations, the more the smaller the blocks and
 # the more the dimensions: a block of $n^5$ cells holds $(n + 2)^5$ with its halo, so the
 # tiny blocks here evaluate the first grid more than twice, the 2 GiB blocks of the benchmark
-# below 1.3 times.
+# 1.3 to 1.4 times.
 
 # %%
 p5 = problems[5]
@@ -163,13 +164,15 @@ for r_whole, r_blocked in zip(whole.rounds, blocked.rounds, strict=True):
           f"= {r_blocked.n_evaluations / r_whole.n_evaluations:.2f} x in memory (the halos)")
 
 # %% [markdown]
-# How far it goes on this 2-core machine (`bench/bench_blocked.py`, figures in
-# `BENCHMARKS.md`): a first round of **40^5 = 1.02 × 10^8 cells** of a cheap analytic
-# five-variable problem on a `LocalCluster` of two worker processes, each holding at most its
-# 2 GiB block budget, where `solve` in memory tops out at about 27^5 = 1.4 × 10^7 cells.
-# The cost per cell stays what it is in memory plus the halos; a cluster of 100 workers
-# would do that round in well under a minute. Memory stops being the limit; the number of
-# cells does not.
+# How far it goes on this 2-core machine (`bench/bench_blocked.py`, `BENCHMARKS.md`): a first
+# round of **40^5 = 1.02 × 10^8 cells** of a cheap analytic five-variable problem on a
+# `LocalCluster` of two worker processes took 20 minutes on the shared machine
+# (1.2 × 10^5 evaluations per second, 1.4 evaluations per cell with the halos), each worker
+# peaking at 1.2 GB under its 2 GiB block budget and the driver at 12 MB. In memory the same
+# round would need about 85 GiB (0.9 KiB a cell at q = 5); `solve` tops out near
+# 27^5 = 1.4 × 10^7 cells on this machine's 24 GB. At the measured 17 µs per evaluation and
+# worker, 100 workers would do the round in about half a minute. Memory stops being the
+# limit; the number of cells does not.
 
 # %% [markdown]
 # ## SCM against NSGA-II at equal evaluations

@@ -33,18 +33,23 @@ def _loops(x, plant):
 
 
 @pytest.mark.parametrize("q, x", [(4, [30.0, 10.0, 1.5, 0.02]),
-                                  (5, [30.0, 10.0, 1.5, 0.02, 0.5]),
-                                  (6, [45.0, 5.0, 1.8, 0.01, 0.8, 0.6])])
+                                  (4, [20.0, 30.0, 1.0, 0.03]),
+                                  (5, [20.0, 30.0, 1.0, 0.03, 0.9]),
+                                  (6, [45.0, 5.0, 1.8, 0.01, 0.8, 0.6]),
+                                  (6, [15.0, 30.0, 1.2, 0.04, 1.0, 1.0])])
 def test_oscillator_objectives_match_python_control(q, x):
     p = oscillator_gains(q)
     t_p, M_p, iae = p.evaluate(x)[0]
     yr, _, _ = _loops(x, p.plant)
-    t = np.linspace(0.0, p.t_final, 400_001)
+    t = np.linspace(0.0, p.t_final, 100_001)
     y = control.step_response(yr, t).outputs
-    assert M_p == pytest.approx(max(0.0, y.max() - 1.0), abs=1e-6)
+    # the exact peak is at least the sampled one, and above it by O(h^2 y'') only
+    assert max(0.0, y.max() - 1.0) - 1e-9 <= M_p <= max(0.0, y.max() - 1.0) + 2e-5
     assert iae == pytest.approx(np.trapezoid(np.abs(1.0 - y), t), rel=1e-5)
-    if M_p > 0:  # the first peak above 1 (a lightly damped loop can have a later, lower one)
+    if M_p > 0:  # the highest peak (three of the five designs overshoot)
         assert t_p == pytest.approx(t[np.argmax(y)], abs=2 * (t[1] - t[0]))
+    else:  # no overshoot: these responses creep up, the peak is the horizon
+        assert t_p == p.t_final and y.max() <= 1.0
 
 
 def test_dc_motor_objectives_match_python_control():
@@ -52,7 +57,7 @@ def test_dc_motor_objectives_match_python_control():
     x = [80.0, 150.0, 4.0, 0.02, 0.7, 0.4]
     itae, M_p, u_max, pm = p.evaluate(x)[0]
     yr, ur, L = _loops(x, p.plant)
-    t = np.linspace(0.0, p.t_final, 300_001)
+    t = np.linspace(0.0, p.t_final, 60_001)
     y = control.step_response(yr, t).outputs
     u = control.step_response(ur, t).outputs
     assert M_p == pytest.approx(max(0.0, y.max() - 1.0), abs=1e-6)

@@ -49,7 +49,7 @@ import numpy as np
 
 from . import cellmap
 from .grid import CellGrid
-from .memory import MemoryBudgetError, round_bytes
+from .memory import MemoryBudgetError
 from .pareto import nondominated
 from .scm import _BatchEvaluator, _CentreCache, _round_map
 
@@ -527,24 +527,6 @@ def parent_cells(spec: RoundSpec, block: ParentBlock) -> tuple[CellGrid, np.ndar
     own = np.zeros(cells.size, dtype=bool)
     own[np.argsort(order)[:own_cells.size]] = True
     return grid, cells, own
-
-
-def block_bytes(n_cells: int, q: int, k: int) -> int:
-    """Estimated peak bytes of a block of `n_cells` cells, halo included.
-
-    Parameters
-    ----------
-    n_cells : int
-        Cells of the block and its halo.
-    q, k : int
-        Design variables and objectives.
-
-    Returns
-    -------
-    int
-        :func:`.memory.round_bytes`: a block is a round on fewer cells.
-    """
-    return round_bytes(n_cells, q, k)
 
 
 # ------------------------------------------------------------------------ one block's round

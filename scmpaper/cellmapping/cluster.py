@@ -28,6 +28,7 @@ completes (``out``).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -120,10 +121,12 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         ``n_candidates``, ``n_pareto`` and ``n_groups`` as ``solve`` gives them. Not the
         same: ``n_evaluations`` counts every row evaluated, so a halo cell evaluated by two
         blocks counts twice (the cost of blocking: the ratio to the round's cells is in each
-        round's ``n_evaluations``); ``candidates`` holds the cells that survived their
-        block's filter, not every candidate; each kept cell is a fixed point, so
-        ``periods`` is 1 and ``groups`` numbers them 2, 3, ... in cell order (Hsu numbers
-        groups by their basins, which no block sees whole).
+        round's ``n_evaluations``), and ``n_nan`` and ``nan_designs`` likewise;
+        ``fun_seconds`` adds up the blocks' time in the objectives, on every worker;
+        ``candidates`` holds the cells that survived their block's filter, not every
+        candidate; each kept cell is a fixed point, so ``periods`` is 1 and ``groups``
+        numbers them 2, 3, ... in cell order (Hsu numbers groups by their basins, which no
+        block sees whole).
 
     Raises
     ------
@@ -134,6 +137,14 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         or if `block_shape` does not.
     Exception
         What a block's objectives raised, with a note naming the round and the block.
+
+    Notes
+    -----
+    ``add_neighbours`` of ``solve`` is not offered (it is a global step after the filter).
+    With ``descent_backend="cvxpy"`` the directions come from an iterative solver run on
+    chunks of cells, so a cell's direction can differ in its last digits with the cells it
+    is solved with, and a step decided by such a difference can differ from ``solve``'s;
+    the default ``"fast"`` backend computes each cell on its own and agrees exactly.
 
     Examples
     --------
@@ -225,13 +236,16 @@ def _run(fun: Callable, grid: CellGrid, factors: list[np.ndarray],
         nd = nondominated(F)
         kept, F_kept = survivors[nd], F[nd]
         n_cand = sum(res.n_candidates for res in results)
-        n_eval = sum(res.n_evaluations for res in results) + (1 if r == 0 else 0)
-        n_evaluations += n_eval - (1 if r == 0 else 0)
+        n_eval = sum(res.n_evaluations for res in results)
+        n_evaluations += n_eval
         n_nan += sum(res.n_nan for res in results)
         fun_seconds += sum(res.fun_seconds for res in results)
         nan_designs += [res.nan_designs for res in results if res.n_nan]
+        # round 0 counts the probe, as in solve; every kept cell is a fixed point (its own
+        # group) and the sink is one more group
         rounds.append(RoundInfo(tuple(rgrid.divisions.tolist()), n_cells, n_cand,
-                                int(kept.size), n_eval, n_cand + 1, time.perf_counter() - t0))
+                                int(kept.size), n_eval + (r == 0), n_cand + 1,
+                                time.perf_counter() - t0))
 
     final = CellGrid(grid.bounds, round_divisions[-1])
     result = SCMResult(
@@ -346,7 +360,7 @@ class _Dask:
 
     def run(self, spec: RoundSpec, blocks: list[Block], bar: tqdm) -> list[BlockResult]:
         client, ac = self.client, self.distributed.as_completed
-        spec = RoundSpec(**{**spec.__dict__, "cancel": self.event.name})
+        spec = dataclasses.replace(spec, cancel=self.event.name)
         spec_future = self._shared(spec, f"{self.token}-r{spec.r}-spec")
         futures = {client.submit(_block_task, self.fun_future, spec_future, b, pure=False,
                                  key=f"{self.token}-r{spec.r}-b{b.index}"): b for b in blocks}
