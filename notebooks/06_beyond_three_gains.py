@@ -125,16 +125,16 @@ for q, r in scm_runs.items():
 # * **cells and evaluations** grow by the cells of the new axis (6, 6, 4 here): 540 → 3,240 →
 #   19,440 → 77,760 on the first grid, and the refinement multiplies each kept cell by $2^q$
 #   (8 → 64 subcells);
-# * **the share of candidates** — cells that no step of the descent map leaves — is large and
-#   grows: most of the grid is a fixed point at q = 5. The objectives are flat along much of
-#   the box ($M_p = 0$ over large regions, and $b$, $c$ barely move $e_{IAE}$ where the response
-#   is slow), so the finite-difference descent direction is zero or no neighbour dominates; the
-#   map then does little more than the brute-force filter would;
+# * **the share of candidates** — cells that no step of the descent map leaves — is large,
+#   52 to 96 % of the first grid, and most of it from q = 5 on. The objectives are flat along
+#   much of the box ($M_p = 0$ over large regions, and $b$, $c$ barely move $e_{IAE}$ where the
+#   response is slow), so the finite-difference descent direction is zero or no neighbour
+#   dominates; the map then does little more than the brute-force filter would;
 # * **time** grows with the evaluations (the objectives are most of it);
-# * **the Pareto set does not grow like the grid**: 444 cells at q = 3 but about 100 at q = 4
-#   and 5. The front in objective space is the same kind of surface for every q; what the
-#   extra variables change is which designs reach it, and a coarse grid in more dimensions
-#   samples it more thinly.
+# * **the Pareto set does not grow like the grid**: 444 cells at q = 3, about 100 at q = 4
+#   and 5, 916 at q = 6. The front in objective space is the same kind of surface for every
+#   q; what the extra variables change is which designs reach it, and a coarse grid in more
+#   dimensions samples it more thinly.
 
 # %% [markdown]
 # ## The blocked solver: the same cells in bounded memory

@@ -260,9 +260,12 @@ def test_out_problems_are_reported_before_the_solve_runs(tmp_path, monkeypatch, 
 
 
 def test_a_huge_grid_is_refused_at_once_with_little_memory(tmp_path):
-    # in a subprocess, so that its peak memory is its own
+    # in a subprocess, so that its peak memory is its own: the kernel's VmHWM of its own
+    # address space (ru_maxrss would start from the pytest process's peak, which a child
+    # inherits on Linux)
     code = (
         "import resource, time\n"
+        "from pathlib import Path\n"
         "t0 = time.perf_counter()\n"
         "from scmpaper.cellmapping.scm import solve\n"
         "from scmpaper.cellmapping.memory import MemoryBudgetError\n"
@@ -270,8 +273,11 @@ def test_a_huge_grid_is_refused_at_once_with_little_memory(tmp_path):
         "try:\n"
         "    solve(lambda X: X ** 2, [[-1, 1]] * 3, (500, 500, 500), progress=False)\n"
         "except MemoryBudgetError as e:\n"
+        "    status = Path('/proc/self/status')\n"
+        "    hwm = [int(line.split()[1]) for line in status.read_text().splitlines()\n"
+        "           if line.startswith('VmHWM')] if status.exists() else []\n"
         "    print('refused', time.perf_counter() - t1,\n"
-        "          resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+        "          hwm[0] if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True).stdout.split()
     assert out[0] == "refused"
