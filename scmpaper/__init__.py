@@ -35,33 +35,34 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
-# the method
-from .cellmapping import CellGrid, SCMResult, nondominated, solve, solve_blocked  # noqa: E402
+# The face is lazy (PEP 562): ``import scmpaper.cellmapping`` alone does not pull in
+# python-control, plotly or the rest; each name below is imported on first use.
+_EXPORTS = {
+    # the method
+    "CellGrid": "cellmapping", "SCMResult": "cellmapping", "nondominated": "cellmapping",
+    "solve": "cellmapping", "solve_blocked": "cellmapping",
+    # the join: problems of the paper and of your own plant
+    "LQRDelayProblem": "problems", "PIDProblem": "problems", "Problem": "problems",
+    "lqr_foptd": "problems", "pid_oscillator": "problems", "pid_problem": "problems",
+    # choosing a design
+    "closest_to_ideal": "evaluation.decision", "constraint_mask": "evaluation.decision",
+    "knee_point": "evaluation.decision",
+    # seeing it
+    "linked_view": "show.views",
+}
 
-# choosing a design
-from .evaluation.decision import closest_to_ideal, constraint_mask, knee_point  # noqa: E402
+__all__ = ["__version__", *_EXPORTS]
 
-# the join: problems of the paper and of your own plant
-from .problems import (  # noqa: E402
-    LQRDelayProblem,
-    PIDProblem,
-    Problem,
-    lqr_foptd,
-    pid_oscillator,
-    pid_problem,
-)
 
-# seeing it
-from .show.views import linked_view  # noqa: E402
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        import importlib
 
-__all__ = [
-    "__version__",
-    # method
-    "CellGrid", "SCMResult", "nondominated", "solve", "solve_blocked",
-    # problems
-    "LQRDelayProblem", "PIDProblem", "Problem", "lqr_foptd", "pid_oscillator", "pid_problem",
-    # decision
-    "closest_to_ideal", "constraint_mask", "knee_point",
-    # views
-    "linked_view",
-]
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value  # later lookups skip this function
+        return value
+    raise AttributeError(f"module 'scmpaper' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -10,12 +10,13 @@ import json
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from scmpaper.cellmapping import blocks
 from scmpaper.cellmapping.cluster import solve_blocked
 from scmpaper.cellmapping.grid import CellGrid, as_rounds
-from scmpaper.cellmapping.memory import MemoryBudgetError, round_bytes
-from scmpaper.cellmapping.scm import _CentreCache, solve
+from scmpaper.cellmapping.memory import MemoryBudgetError, block_bytes
+from scmpaper.cellmapping.scm import solve
 from scmpaper.evaluation.testproblems import AnchorProblem, FonsecaFleming, triangle_problem
 from scmpaper.problems import pid_oscillator
 
@@ -66,7 +67,7 @@ def test_blocked_equals_in_memory(case):
     q, k = len(div), problem.evaluate(problem.bounds[:, :1].T).shape[1]
     whole = solve(problem, problem.bounds, div, refine=refine, progress=False, **options)
     parts = solve_blocked(problem, problem.bounds, div, refine=refine, progress=False,
-                          block_shape=shape, max_memory=max_cells * round_bytes(1, q, k),
+                          block_shape=shape, max_memory=block_bytes(max_cells, q, k),
                           **options)
     assert_same(whole, parts)
     halo = blocks.halo_depth(options.get("cell_map", "descent"), options.get("max_step", 1.0))
@@ -133,6 +134,7 @@ def test_refinement_blocks_refuse_a_subdivision_that_cannot_fit():
     ({"max_memory": -1.0}, "max_memory"),
     ({"chunk_size": 0}, "chunk_size"),
     ({"client": 3}, "client must be"),
+    ({"dominance": "strict"}, "dominance must be one of"),
     ({"cell_map": "hsu"}, "cell_map"),
 ])
 def test_bad_arguments_are_named(kwargs, match):
@@ -234,27 +236,36 @@ def test_halo_depth_bounds_every_step_of_the_descent_map():
 
 
 # ---------------------------------------------------------------- one value per point
-def test_each_point_is_evaluated_once_at_the_coarsest_grid_coordinates():
-    bounds = np.array([[-0.3, 1.7], [0.1, 0.7]])
-    rounds = [np.array([7, 5]), np.array([21, 15]), np.array([63, 15]), np.array([126, 45])]
-    cache = _CentreCache(bounds, rounds)
-    grids = [CellGrid(bounds, d) for d in rounds]
-    for r, g in enumerate(grids):
-        cells = g.all_cells()
-        X = cache.points(cache.key(g, cells))
-        # brute force: the first grid of the sequence with a centre at the same key
-        for s in range(r + 1):
-            coarse = grids[s]
-            ratio = g.divisions // coarse.divisions
-            m = g.multi_index(cells)
-            same = np.all((ratio % 2 == 1) & ((m - (ratio - 1) // 2) % ratio == 0), axis=1)
-            if s == 0:
-                todo = np.ones(cells.size, dtype=bool)
-            here = same & todo
-            parent = coarse.ravel((m[here] - (ratio - 1) // 2) // ratio)
-            np.testing.assert_array_equal(X[here], coarse.centres(parent))  # bit for bit
-            todo &= ~here
-        assert not todo.any()
+def test_a_point_has_one_value_in_every_round_and_block():
+    # the middle subcell of an odd split is its parent's centre to the last bit, so a point
+    # evaluated in two halos and two rounds is one value (grid.centres)
+    rows = []
+
+    def fun(X):
+        rows.append(X.copy())
+        return TRIANGLE.evaluate(X)
+
+    solve_blocked(fun, TRIANGLE.bounds, (9, 9, 9), refine=[(3, 3, 3), (3, 3, 3)],
+                  block_shape=(3, 3, 3), max_memory=2e6, progress=False)
+    X = np.concatenate(rows)
+    distinct, counts = np.unique(X, axis=0, return_counts=True)
+    assert counts.max() > 1  # halos and rounds evaluate some points again, bit for bit:
+    assert not cKDTree(distinct).query_pairs(1e-9)  # no two copies differ in the last bits
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+@pytest.mark.parametrize("options", [{"dominance": "weak"}, {"cell_map": "none"},
+                                     {"cell_map": "dominance", "dominance": "weak"},
+                                     {"max_step": 2.0}])
+def test_both_kernels_filters_and_the_identity_map(kernel, options, monkeypatch):
+    from scmpaper.cellmapping import kernel as kernels
+
+    monkeypatch.setattr(kernels, "DEFAULT", kernel)
+    whole = solve(TRIANGLE, TRIANGLE.bounds, (11, 10, 9), refine=[(3, 3, 3)], progress=False,
+                  **options)
+    parts = solve_blocked(TRIANGLE, TRIANGLE.bounds, (11, 10, 9), refine=[(3, 3, 3)],
+                          progress=False, block_shape=(4, 3, 5), max_memory=2e6, **options)
+    assert_same(whole, parts)
 
 
 def test_solve_evaluates_no_point_twice_over_three_rounds():

@@ -177,22 +177,35 @@ def _status():
     return out
 
 
+def _use_kernel(name):
+    from scmpaper.cellmapping import kernel
+
+    previous, kernel.DEFAULT = kernel.DEFAULT, name
+    return previous
+
+
 @pytest.mark.skipif(not Path("/proc/self/clear_refs").exists(), reason="needs Linux /proc")
-def test_each_workers_peak_memory_stays_within_its_budget(client):
+@pytest.mark.parametrize("kernel", ["compiled", "numpy"])
+def test_each_workers_peak_memory_stays_within_its_budget(client, kernel):
     budget = 48 * 2**20
-    div = (64, 64, 64)  # the whole round would need about 160 MiB
-    assert round_bytes(64**3, 3, 3) > 3 * budget
+    div = (96, 96, 96)  # the whole round needs about 550 MiB (numpy) or 125 MiB (compiled)
+    assert round_bytes(96**3, 3, 3) > 10 * budget
     client.wait_for_workers(2, timeout=60)
-    solve_blocked(TRIANGLE, TRIANGLE.bounds, (12, 12, 12), client=client, progress=False)
-    base = client.run(_reset_peak)
-    res = solve_blocked(TRIANGLE, TRIANGLE.bounds, div, client=client, progress=False,
-                        max_memory=budget)
-    peak = {w: s["VmHWM"] - base[w] for w, s in client.run(_status).items()}
-    assert all(0 < p <= budget for p in peak.values()), (peak, budget)
-    # the control: the same round in one piece, measured the same way, exceeds the budget
-    whole = client.submit(_whole_round_peak, div, pure=False).result()
-    assert whole > budget
-    assert res.rounds[0].n_cells == 64**3
+    previous = client.run(_use_kernel, kernel)
+    try:
+        solve_blocked(TRIANGLE, TRIANGLE.bounds, (12, 12, 12), client=client, progress=False)
+        base = client.run(_reset_peak)
+        res = solve_blocked(TRIANGLE, TRIANGLE.bounds, div, client=client, progress=False,
+                            max_memory=budget)
+        peak = {w: s["VmHWM"] - base[w] for w, s in client.run(_status).items()}
+        assert all(0 < p <= budget for p in peak.values()), (peak, budget)
+        # the control: the same round in one piece, measured the same way, exceeds it
+        whole = client.submit(_whole_round_peak, div, pure=False).result()
+        assert whole > budget, (whole, budget)
+    finally:
+        for worker, name in previous.items():
+            client.run(_use_kernel, name, workers=[worker])
+    assert res.rounds[0].n_cells == 96**3
 
 
 def _whole_round_peak(div):

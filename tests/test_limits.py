@@ -93,7 +93,7 @@ def test_failed_linear_algebra_is_counted_and_named(monkeypatch):
     # the closed loop of k_p = 30 for the oscillator has A[1, 0] = -25 - 25 k_p = -775
     for name in ("eig", "eigvals"):
         monkeypatch.setattr(np.linalg, name, _failing(getattr(np.linalg, name), -775.0))
-    p = pid_oscillator()
+    p = pid_oscillator(backend="numpy")  # the compiled kernel finds its roots in closed form
     F = p.evaluate([[30.0, 5.0, 1.5], [20.0, 5.0, 1.5]])
     assert np.all(np.isnan(F[0])) and np.all(np.isfinite(F[1]))  # one lost row, not the batch
     assert np.all(np.isnan(modal.eigenvalues(p.closed_loop(np.array([[30.0, 5.0, 1.5]])).A)))
@@ -113,7 +113,7 @@ def test_a_riccati_that_fails_gives_a_nan_design(monkeypatch):
         return K
 
     monkeypatch.setattr(lqr, "dlqr", dlqr)
-    F = lqr_foptd().evaluate([[2.0, 300.0, 0.012], [2.5, 300.0, 0.012]])
+    F = lqr_foptd(backend="numpy").evaluate([[2.0, 300.0, 0.012], [2.5, 300.0, 0.012]])
     assert np.all(np.isnan(F[0])) and np.all(np.isfinite(F[1]))
 
 

@@ -78,10 +78,12 @@ def test_the_ladder_nests():
     p3 = oscillator_gains(3)
     assert p3.controller == "pid" and p3.divisions == pid_oscillator().divisions
     np.testing.assert_array_equal(p3.evaluate(x6[:, :3]), pid_oscillator().evaluate(x6[:, :3]))
+    # a filter 1e-6 s fast: a stiff loop, on the numpy reference path (the compiled kernel
+    # is meant for the box's T_f >= 0.002 s)
     near = pid_problem(p3.plant, np.r_[p3.bounds, [[1e-7, 1e-6]]], (2, 2, 2, 2),
-                       controller="pidf_t")  # a filter 1e-7 s fast
-    np.testing.assert_allclose(near.evaluate(np.c_[x6[:, :3], [[1e-7]]])[0, 1:],
-                               p3.evaluate(x6[:, :3])[0, 1:], atol=1e-5)
+                       controller="pidf_t", backend="numpy")
+    np.testing.assert_allclose(near.evaluate(np.c_[x6[:, :3], [[1e-6]]])[0],
+                               p3.evaluate(x6[:, :3])[0], atol=1e-5)
     for q, structure in LADDER.items():
         p = oscillator_gains(q)
         assert p.n_var == q == len(STRUCTURES[structure][0])

@@ -9,6 +9,8 @@ GAIO.jl, in the order the method uses them:
 * :mod:`.unravel` -- Hsu's unravelling algorithm: groups, periods, step numbers;
 * :mod:`.pareto` -- dominance (Definition 1) and the exact non-dominance filter;
 * :mod:`.scm` -- :func:`solve`: rounds of map, unravel and filter, with refinement;
+* :mod:`.compiled` -- numba kernels of the descent map and of the filter, chosen by
+  :mod:`.kernel` (``kernel.DEFAULT = "compiled"``; ``"numpy"`` for the reference code);
 * :mod:`.blocks` and :mod:`.cluster` -- :func:`solve_blocked`: the same rounds block by
   block, each with a halo, in bounded memory, in this process or on a Dask cluster.
 """

@@ -14,7 +14,9 @@ own cells exactly what the whole round decides. The candidates of the round are 
 the blocks' candidates, and since a candidate dominated in the round is dominated by a
 non-dominated candidate (a finite strict order has maximal elements), each block may filter
 its own candidates first; only the survivors travel, to one final filter
-(:func:`scmpaper.cellmapping.cluster.solve_blocked`).
+(:func:`scmpaper.cellmapping.cluster.solve_blocked`). Both filters of
+:func:`scmpaper.cellmapping.pareto.nondominated` qualify: Pareto dominance and "strictly
+better in every objective" (``kind="weak"``) are both strict partial orders.
 
 The group's trial step rule (``step_rule="trial"``) judges a step at an off-centre point: the
 target need not dominate, periodic groups of period > 1 can form and cross block boundaries,
@@ -62,7 +64,7 @@ def halo_depth(cell_map: str = "descent", max_step: float = 1.0) -> int:
 
     Parameters
     ----------
-    cell_map : {"descent", "dominance"}
+    cell_map : {"descent", "dominance", "none"}
         The map of the round.
     max_step : float
         Largest trial step of the descent map, in cells (>= 1).
@@ -70,7 +72,8 @@ def halo_depth(cell_map: str = "descent", max_step: float = 1.0) -> int:
     Returns
     -------
     int
-        1 for the dominance map (its neighbours) and ``floor(max_step + 1/2)`` for the
+        0 without a map (every finite cell is a fixed point), 1 for the dominance map (its
+        neighbours) and ``floor(max_step + 1/2)`` for the
         descent map (the cell holding ``centre + s d`` with ``|d|_inf = 1``, ``s <= max_step``
         lies at most that far along each axis; at least 1, the Jacobian's neighbours). A
         margin of 1e-6 makes a ``max_step`` just below a half-integer round up, never down.
@@ -80,6 +83,8 @@ def halo_depth(cell_map: str = "descent", max_step: float = 1.0) -> int:
     >>> halo_depth("descent", 1.0), halo_depth("descent", 1.5), halo_depth("descent", 3.0)
     (1, 2, 3)
     """
+    if cell_map == "none":
+        return 0
     if cell_map == "dominance":
         return 1
     return max(1, math.floor(float(max_step) + 0.5 + 1e-6))
@@ -156,7 +161,7 @@ class RoundSpec:
     bounds : ndarray, shape (q, 2)
         The design box.
     round_divisions : tuple of tuple of int
-        Divisions of every round's grid, first to finest (the keys and coordinates of
+        Divisions of every round's grid, first to finest (the finest gives the keys of
         values, as in :func:`scmpaper.cellmapping.scm.solve`).
     k : int
         Number of objectives (known from the probe).
@@ -170,6 +175,8 @@ class RoundSpec:
         Refinement rounds: the previous round's kept cells, sorted.
     factors : tuple of int, optional
         Refinement rounds: the subdivision of this round.
+    dominance : {"pareto", "weak"}
+        The candidate filter, as in :func:`scmpaper.cellmapping.scm.solve`.
     cancel : str, optional
         Name of a ``distributed.Event`` that, once set, stops the block at its next chunk.
     """
@@ -183,6 +190,7 @@ class RoundSpec:
     chunk_size: int
     kept: np.ndarray | None = None
     factors: tuple[int, ...] | None = None
+    dominance: str = "pareto"
     cancel: str | None = None
 
     @property
@@ -578,14 +586,13 @@ def run_block(fun: Callable[[np.ndarray], np.ndarray], spec: RoundSpec, block: B
             cells, own = box_cells(grid, block, spec.halo)
         else:
             grid, cells, own = parent_cells(spec, block)
-        cache = _CentreCache(spec.bounds, [np.array(d, dtype=np.int64)
-                                           for d in spec.round_divisions])
+        cache = _CentreCache(spec.bounds, np.array(spec.round_divisions[-1], dtype=np.int64))
         evaluate = _BatchEvaluator(_Cancellable(fun, event), spec.chunk_size, None, False)
         evaluate.k = spec.k
         rows = np.flatnonzero(own)
         F, image = _round_map(grid, cells, cache, evaluate, "block", rows=rows, **spec.options)
         cand = rows[image[rows] == cells[rows]]
-        keep = cand[nondominated(F[cand])]
+        keep = cand[nondominated(F[cand], kind=spec.dominance)]
     except Exception as exc:
         exc.add_note(f"raised in round {spec.r}, {block.describe()}")
         raise

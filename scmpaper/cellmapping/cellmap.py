@@ -32,10 +32,12 @@ import numpy as np
 
 from .descent import BACKENDS, fliege_svaiter
 from .grid import SINK, CellGrid
+from .kernel import check_kernel
 from .pareto import dominates
 
-#: The cell maps of :func:`scmpaper.cellmapping.scm.solve`.
-MAPS = ("descent", "dominance")
+#: The cell maps of :func:`scmpaper.cellmapping.scm.solve`; ``"none"`` is no map at all
+#: (every finite cell a fixed point), the baseline that shows what a map contributes.
+MAPS = ("descent", "dominance", "none")
 METRICS = ("cells", "physical")
 BOUNDARIES = ("project", "sink")
 STEP_RULES = ("centre", "trial")
@@ -186,7 +188,8 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
                 boundary: str = "project", step_rule: str = "centre",
                 values_outside: ValuesOutside | None = None,
                 evaluate_points: PointValues | None = None,
-                rows: np.ndarray | None = None) -> np.ndarray:
+                rows: np.ndarray | None = None,
+                kernel: str | None = None) -> np.ndarray:
     """The descent cell map (12) with the Fliege-Svaiter direction (13)-(14).
 
     Parameters
@@ -225,6 +228,10 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         A cell's image depends only on the set within its reach (one cell for the
         Jacobian, ``floor(max_step + 1/2)`` for the steps), which is what lets a block map
         its own cells with the help of a halo it does not map (:mod:`.blocks`).
+    kernel : {"numpy", "compiled"}, optional
+        Implementation (:mod:`scmpaper.cellmapping.kernel`; None: its ``DEFAULT``,
+        "compiled"). The compiled kernel covers the centre rule with the fast solver and
+        at most three objectives (the rest uses the numpy code) and gives the same map.
 
     Returns
     -------
@@ -260,11 +267,17 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
                       boundary=boundary, step_rule=step_rule)
     if step_rule == "trial" and evaluate_points is None:
         raise ValueError("evaluate_points must be given for step_rule='trial'")
+    kernel = check_kernel(kernel)
     cells, F = _check_set(grid, cells, F)
     n = cells.size
     image = np.full(n, SINK, dtype=np.int64)
     if n == 0:
         return image
+    if (kernel == "compiled" and step_rule == "centre" and backend == "fast"
+            and 1 <= F.shape[1] <= _compiled().K_MAX):
+        return _compiled_descent_map(grid, cells, F, metric, max_step, boundary,
+                                     values_outside, None if rows is None
+                                     else _subset_mask(n, rows))
     finite = np.all(np.isfinite(F), axis=1)
     idx = np.flatnonzero(finite if rows is None else _subset_mask(n, rows) & finite)
     J = fd_jacobian(grid, cells, F, rows=idx)
@@ -288,7 +301,61 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
     # cell face, and 1e-12 of noise would otherwise decide between two neighbours.
     d = np.round(V[moving] / norm[moving, None], 9)
     u0 = multi[moving] + 0.5
-    for s in _trial_steps(max_step):
+    _centre_steps(grid, cells, F, image, todo, d, u0, _trial_steps(max_step), boundary,
+                  values_outside)
+    return image
+
+
+def _compiled():
+    from . import compiled  # numba is imported on first use only
+
+    return compiled
+
+
+def _compiled_descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, metric: str,
+                          max_step: float, boundary: str,
+                          values_outside: ValuesOutside | None,
+                          mapped: np.ndarray | None = None) -> np.ndarray:
+    """:func:`descent_map` (centre rule, fast solver) by the compiled kernel.
+
+    The kernel maps every cell; with `mapped` (a mask of the cells to map, the ``rows`` of
+    :func:`descent_map`) the others are set to the sink afterwards and their searches are
+    not continued outside the set (they would only cost evaluations).
+    """
+    kc = _compiled()
+    n, k = F.shape
+    q = grid.q
+    finite = np.all(np.isfinite(F), axis=1)
+    image = np.empty(n, dtype=np.int64)
+    V = np.empty((n, q))
+    stop = np.empty(n, dtype=np.int64)
+    steps = _trial_steps(max_step)
+    # writeable C arrays throughout: numba compiles (and caches) one version per layout
+    cells = np.require(cells, np.int64, ["C", "W"])
+    F = np.require(F, float, ["C", "W"])
+    kc.descent_kernel(cells, F, finite, np.array(grid.divisions, dtype=np.int64),
+                      np.array(grid._strides, dtype=np.int64), np.array(grid.widths, dtype=float),
+                      cells.size == grid.n_cells, metric == "cells", boundary == "project",
+                      1e-12, steps, boundary == "sink", values_outside is not None, image, V,
+                      stop, np.empty((k, q)), np.empty(q, dtype=np.int64),
+                      np.empty((4, max(k, q))))
+    if mapped is not None:
+        image[~mapped] = SINK
+        stop[~mapped] = -1
+    for t in np.unique(stop[stop >= 0]):  # searches that need values outside the set
+        todo = np.flatnonzero(stop == t)
+        norm = np.max(np.abs(V[todo]), axis=1)
+        d = np.round(V[todo] / norm[:, None], 9)
+        u0 = grid.multi_index(cells[todo]) + 0.5
+        _centre_steps(grid, cells, F, image, todo, d, u0, steps[t:], boundary, values_outside)
+    return image
+
+
+def _centre_steps(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndarray,
+                  todo: np.ndarray, d: np.ndarray, u0: np.ndarray, steps: np.ndarray,
+                  boundary: str, values_outside: ValuesOutside | None) -> None:
+    """The trial steps of the centre rule for the cells ``todo``; fills ``image[todo]``."""
+    for s in steps:
         if todo.size == 0:
             break
         m = np.floor(u0 + s * d).astype(np.int64)
@@ -311,7 +378,6 @@ def descent_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray, *,
         image[todo[accept]] = np.where(leaves, SINK, cand)[accept]
         keep = ~accept
         todo, d, u0 = todo[keep], d[keep], u0[keep]
-    return image
 
 
 def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndarray,
@@ -338,6 +404,29 @@ def _trial_rule(grid: CellGrid, cells: np.ndarray, F: np.ndarray, image: np.ndar
         keep = ~accept
         todo, u, x0 = todo[keep], u[keep], x0[keep]
         t /= 2
+
+
+def identity_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """No map at all: every cell with finite values is its own image, the others the sink.
+
+    Unravelled, every finite cell is a candidate, so the filter sees every centre of the
+    round: the pipeline without the cell map, to compare a map's candidates with.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        The grid of `cells`.
+    cells : ndarray of int, shape (n,)
+        Sorted flat indices of the current cell set.
+    F : ndarray, shape (n, k)
+        Objective values at the centres (NaN is read as +inf).
+
+    Returns
+    -------
+    image : ndarray of int64, shape (n,)
+    """
+    cells, F = _check_set(grid, cells, F)
+    return np.where(np.all(np.isfinite(F), axis=1), cells, SINK)
 
 
 def dominance_map(grid: CellGrid, cells: np.ndarray, F: np.ndarray,

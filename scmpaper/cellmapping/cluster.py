@@ -53,8 +53,8 @@ from .blocks import (
 )
 from .cellmap import check_map_options
 from .grid import CellGrid
-from .memory import DEFAULT_FRACTION, as_budget, default_max_memory, machine_memory, round_bytes
-from .pareto import nondominated
+from .memory import DEFAULT_FRACTION, as_budget, block_cells, default_max_memory, machine_memory
+from .pareto import KINDS, nondominated
 from .scm import RoundInfo, SCMResult, Solvable, _prepare
 
 #: Seconds the driver waits, after a cancellation, for the cluster's running blocks to stop.
@@ -70,6 +70,7 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
                   max_step: float = 1.0,
                   metric: str = "cells",
                   step_rule: str = "centre",
+                  dominance: str = "pareto",
                   client: Any = None,
                   max_memory: float | None = None,
                   block_shape: Sequence[int] | None = None,
@@ -93,6 +94,9 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     step_rule : {"centre"}
         Only the centre rule: the trial rule can make periodic groups across blocks
         (:mod:`.blocks`), which a blocked round cannot see; use ``solve`` for it.
+    dominance : {"pareto", "weak"}
+        The candidate filter, as for :func:`~scmpaper.cellmapping.scm.solve`; the blocks'
+        filters and the final one use the same.
     client : distributed.Client or str, optional
         Where the blocks run: None for this process, one after another; a Dask client; or a
         scheduler address (a client is opened for the run and closed after it).
@@ -166,6 +170,8 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     chunk_size = whole_number(chunk_size, "chunk_size")
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
+    if dominance not in KINDS:
+        raise ValueError(f"dominance must be one of {KINDS}; got {dominance!r}")
     if step_rule != "centre":
         raise ValueError("step_rule must be 'centre' for a blocked run: the trial rule can make "
                          "periodic groups of period > 1 that cross blocks; use solve() for it")
@@ -184,14 +190,15 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
 
     runner = _Serial() if client is None else _Dask(client)
     try:
-        return _run(fun, grid, factors, round_divisions, options, runner, max_memory,
-                    block_shape, min_blocks, chunk_size, progress, out)
+        return _run(fun, grid, factors, round_divisions, options, dominance, runner,
+                    max_memory, block_shape, min_blocks, chunk_size, progress, out)
     finally:
         runner.close()
 
 
 def _run(fun: Callable, grid: CellGrid, factors: list[np.ndarray],
-         round_divisions: list[np.ndarray], options: dict, runner: _Serial | _Dask,
+         round_divisions: list[np.ndarray], options: dict, dominance: str,
+         runner: _Serial | _Dask,
          max_memory: float | None, block_shape: list[int] | None, min_blocks: int | None,
          chunk_size: int, progress: bool, out: Path | None) -> SCMResult:
     # The probe, here: a wrong output is reported at once, and k sizes the blocks.
@@ -199,7 +206,7 @@ def _run(fun: Callable, grid: CellGrid, factors: list[np.ndarray],
     F0 = as_objective_values(fun(probe), 1, None)
     k = F0.shape[1]
     budget = runner.budget() if max_memory is None else max_memory
-    max_cells = int(budget // round_bytes(1, grid.q, k))
+    max_cells = block_cells(budget, grid.q, k)
     min_blocks = runner.min_blocks() if min_blocks is None else min_blocks
     halo = halo_depth(options["cell_map"], options["max_step"])
     divisions = tuple(tuple(int(v) for v in d) for d in round_divisions)
@@ -218,13 +225,14 @@ def _run(fun: Callable, grid: CellGrid, factors: list[np.ndarray],
             blocks: list[Block] = list(plan_boxes(rgrid.divisions, halo, max_cells,
                                                   min_blocks=min_blocks,
                                                   block_shape=block_shape))
-            spec = RoundSpec(r, grid.bounds, divisions, k, halo, options, chunk_size)
+            spec = RoundSpec(r, grid.bounds, divisions, k, halo, options, chunk_size,
+                             dominance=dominance)
         else:
             f = tuple(int(v) for v in factors[r - 1])
             blocks = list(plan_parents(CellGrid(grid.bounds, round_divisions[r - 1]), kept, f,
                                        halo, max_cells, min_blocks=min_blocks))
             spec = RoundSpec(r, grid.bounds, divisions, k, halo, options, chunk_size,
-                             kept=kept, factors=f)
+                             kept=kept, factors=f, dominance=dominance)
         n_cells = sum(b.n_cells for b in blocks)
         with tqdm(total=n_cells, desc=f"SCM round {r} ({len(blocks)} blocks)", unit="cell",
                   disable=not progress, leave=False) as bar:
@@ -233,7 +241,7 @@ def _run(fun: Callable, grid: CellGrid, factors: list[np.ndarray],
         F = np.concatenate([res.F for res in results] + [np.zeros((0, k))])
         order = np.argsort(cells)
         survivors, F = cells[order], F[order]
-        nd = nondominated(F)
+        nd = nondominated(F, kind=dominance)
         kept, F_kept = survivors[nd], F[nd]
         n_cand = sum(res.n_candidates for res in results)
         n_eval = sum(res.n_evaluations for res in results)

@@ -31,7 +31,7 @@ from . import cellmap
 from .cellmap import check_map_options
 from .grid import SINK, CellGrid, as_rounds
 from .memory import as_budget, check_memory, round_bytes
-from .pareto import nondominated
+from .pareto import KINDS, nondominated
 from .unravel import Unravelled, unravel
 
 
@@ -197,49 +197,17 @@ class _CentreCache:
     sits at ``(2 m + 1) (N_f / N)`` in units of half a finest cell, an integer; centres of
     different grids coincide exactly when these keys do (the middle subcell of an odd
     subdivision and its parent, for instance), so each point is evaluated once.
-
-    A point is evaluated at the coordinates of the coarsest round grid that has it as a centre
-    (:meth:`points`), whichever round asks for it first: the value of a point does not depend
-    on the order of evaluation, which is what lets a blocked round (:mod:`.blocks`) evaluate
-    the same point in several places and still agree with :func:`solve` bit for bit.
     """
 
-    def __init__(self, bounds: np.ndarray, round_divisions: Sequence[np.ndarray]) -> None:
-        self.grids = [CellGrid(bounds, d) for d in round_divisions]
-        self.finest = self.grids[-1].divisions
-        self.lattice = CellGrid(bounds, 2 * self.finest)  # index arithmetic of the key lattice
+    def __init__(self, bounds: np.ndarray, finest: np.ndarray) -> None:
+        self.finest = finest
+        self.lattice = CellGrid(bounds, 2 * finest)  # index arithmetic of the key lattice
         self.keys = np.zeros(0, dtype=np.int64)
         self.values: np.ndarray | None = None
 
     def key(self, grid: CellGrid, cells: np.ndarray) -> np.ndarray:
         ratio = self.finest // grid.divisions
         return self.lattice.flat_index((2 * grid.multi_index(cells) + 1) * ratio)
-
-    def points(self, keys: np.ndarray) -> np.ndarray:
-        """Designs (n, q) of ``keys``: centres on the coarsest round grid holding each point.
-
-        The grids holding a point as a centre are consecutive rounds (a centre survives a
-        subdivision only as the middle subcell of an odd one), so the first grid whose
-        half-cell lattice divides the key is the coarsest. One axis at a time, so that the
-        temporaries stay of length n.
-        """
-        lat = self.lattice.multi_index(keys)
-        X = np.empty(lat.shape, dtype=float)
-        todo = np.ones(lat.shape[0], dtype=bool)
-        for g in self.grids:
-            ratio = self.finest // g.divisions
-            here = todo.copy()
-            for j in range(lat.shape[1]):
-                col = lat[:, j]
-                here &= (col % ratio[j] == 0) & ((col // ratio[j]) % 2 == 1)
-            if here.any():
-                for j in range(lat.shape[1]):
-                    m = (lat[here, j] // ratio[j] - 1) // 2
-                    X[here, j] = g.lo[j] + (m + 0.5) * g.widths[j]  # as CellGrid.centres
-                todo &= ~here
-            if not todo.any():
-                break
-        return X
 
     def lookup(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions in the cache (or -1) of ``keys``."""
@@ -312,8 +280,8 @@ def _values(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
     pos = cache.lookup(keys)
     missing = pos < 0
     if np.any(missing):
-        new_keys = np.unique(keys[missing])
-        cache.insert(new_keys, evaluate(cache.points(new_keys), desc))
+        new_keys, first = np.unique(keys[missing], return_index=True)
+        cache.insert(new_keys, evaluate(grid.centres(cells[missing][first]), desc))
         pos = cache.lookup(keys)
     return cache.values[pos]
 
@@ -365,6 +333,10 @@ def check_memory_plan(divisions: Sequence[int], refine: Sequence[Sequence[int]],
         Refinement rounds, each with one subdivision per axis.
     k : int
         Number of objectives.
+    dominance : {"pareto", "weak"}
+        The candidate filter (:func:`.pareto.nondominated`): ``"pareto"`` keeps the
+        non-dominated candidates (Definition 1), ``"weak"`` every candidate that no other one
+        beats strictly in every objective.
     max_memory : float, optional
         Budget in bytes (default :func:`.memory.default_max_memory`).
 
@@ -411,8 +383,8 @@ def _round_map(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
     """Centre values and cell map of one round on the cell set ``cells``.
 
     What :func:`solve` does on a whole round and a block of :mod:`.blocks` does on its block
-    and halo: values through the cache (each point once), then the descent or dominance map
-    with values of cells outside the set from the cache too.
+    and halo: values through the cache (each point once), then the descent, dominance or
+    identity map, with values of cells outside the set from the cache too.
 
     Parameters
     ----------
@@ -445,8 +417,10 @@ def _round_map(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
             step_rule=step_rule, rows=rows,
             values_outside=lambda c: _values(grid, c, cache, evaluate, desc),
             evaluate_points=lambda X: evaluate(X, desc + " (trial points)"))
-    else:
+    elif cell_map == "dominance":
         image = cellmap.dominance_map(grid, cells, F, rows=rows)
+    else:  # "none": every finite cell is a fixed point
+        image = cellmap.identity_map(grid, cells, F)
     return F, image
 
 
@@ -463,6 +437,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
           max_step: float = 1.0,
           metric: str = "cells",
           step_rule: str = "centre",
+          dominance: str = "pareto",
           max_memory: float | None = None) -> SCMResult:
     """Approximate the Pareto set of ``min fun(x)`` over a box with the simple cell mapping.
 
@@ -481,9 +456,10 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         Refinement rounds: each entry splits every kept cell into ``n_1 x ... x n_q``
         subcells (a scalar for every axis) and runs the method again on the subcells alone;
         ``[(7, 7, 7)]`` is one round. Default: the problem's rounds, or none for a function.
-    cell_map : {"descent", "dominance"}
-        The descent map (12) with the Fliege-Svaiter direction (13)-(14), or the gradient-free
-        dominance map; see :mod:`.cellmap`.
+    cell_map : {"descent", "dominance", "none"}
+        The descent map (12) with the Fliege-Svaiter direction (13)-(14), the gradient-free
+        dominance map, or no map at all (every finite centre of a round goes to the filter:
+        the baseline that shows what a map contributes); see :mod:`.cellmap`.
     descent_backend : {"fast", "cvxpy"}
         Solver of (14).
     add_neighbours : bool
@@ -501,6 +477,10 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         The default ``step_rule="centre"`` evaluates nothing but cell centres;
         ``"trial"`` (the group's rule) also evaluates ``fun`` at the trial points, counted
         in ``n_evaluations`` but not cached.
+    dominance : {"pareto", "weak"}
+        The candidate filter (:func:`.pareto.nondominated`): ``"pareto"`` keeps the
+        non-dominated candidates (Definition 1), ``"weak"`` every candidate that no other one
+        beats strictly in every objective.
     max_memory : float, optional
         Memory budget of a round in bytes (default: 60 % of the machine's memory,
         :func:`.memory.default_max_memory`; ``float("inf")`` switches the check off). Each
@@ -540,10 +520,12 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     chunk_size = _check_executor(chunk_size, executor)
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
+    if dominance not in KINDS:
+        raise ValueError(f"dominance must be one of {KINDS}; got {dominance!r}")
     budget = as_budget(max_memory)
     options = {"cell_map": cell_map, "descent_backend": descent_backend, "metric": metric,
                "max_step": max_step, "step_rule": step_rule}
-    cache = _CentreCache(grid.bounds, round_divisions)
+    cache = _CentreCache(grid.bounds, round_divisions[-1])
     evaluate = _BatchEvaluator(fun, chunk_size, executor, progress)
 
     # Probe one centre first, without enumerating the grid: a wrong output is reported, and
@@ -568,7 +550,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         F, image = _round_map(grid, cells, cache, evaluate, desc, **options)
         un = unravel(_local_map(cells, image, grid.n_cells), sink=cells.size)
         cand = np.flatnonzero(un.periodic[:-1])
-        kept_pos = cand[nondominated(F[cand])]
+        kept_pos = cand[nondominated(F[cand], kind=dominance)]
         kept, F_kept = cells[kept_pos], F[kept_pos]
         if add_neighbours and kept.size:
             check_memory(8 * kept.size * 3**grid.q, budget, f"the neighbours of the "
@@ -577,7 +559,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
             nb = np.setdiff1d(nb[nb != SINK], kept, assume_unique=True)
             both = np.concatenate([kept, nb])
             F_both = np.concatenate([F_kept, _values(grid, nb, cache, evaluate, desc)])
-            nd = nondominated(F_both)
+            nd = nondominated(F_both, kind=dominance)
             order = np.argsort(both[nd])
             kept, F_kept = both[nd][order], F_both[nd][order]
         rounds.append(RoundInfo(tuple(grid.divisions.tolist()), int(cells.size), int(cand.size),

@@ -17,6 +17,8 @@ from .._checks import as_designs, positive
 from ..control import continuous, digital, lqr
 from ..control import objectives as obj
 from ..control.controllers import ClosedLoop
+from ..control.overshoot import apply as apply_overshoot
+from ..control.overshoot import check as check_overshoot
 from ..control.plants import DelayedPlant, foptd
 from ..paper.printed import SECT41
 from .base import LoopFrequency, Problem, StepResponse
@@ -34,7 +36,7 @@ class LQRDelayProblem(Problem):
 
     Attributes
     ----------
-    name, variable_names, bounds, divisions, refine, objective_names
+    name, variable_names, bounds, divisions, refine, objective_names, backend
         See :class:`Problem`; the design variables are the weights ``[Q_1, ..., Q_s, R]``,
         one Q weight per plant state and R, so ``bounds`` has s + 1 rows.
     plant : DelayedPlant
@@ -44,6 +46,8 @@ class LQRDelayProblem(Problem):
         Sample time (s); tau must be a whole number of samples.
     t_final : float
         Horizon of the sampled step response (s), a whole number of samples.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`).
     n_delay : int
         The delay in samples, N = tau / dt.
     n_steps : int
@@ -56,6 +60,7 @@ class LQRDelayProblem(Problem):
     plant: DelayedPlant | None = None
     dt: float = 0.05
     t_final: float = 5.0
+    overshoot: str = "clipped"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -66,6 +71,7 @@ class LQRDelayProblem(Problem):
             raise ValueError(f"bounds must have {s + 1} rows (one Q weight per plant state "
                              f"and R); got {self.n_var}")
         self.dt = positive(self.dt, "dt")
+        check_overshoot(self.overshoot)
         self.t_final = positive(self.t_final, "t_final")
         self.n_delay = digital.delay_samples(self.plant.tau, self.dt)
         ratio = self.t_final / self.dt
@@ -80,6 +86,95 @@ class LQRDelayProblem(Problem):
         self.Cz[:s] = self.plant.C[0]
         # frequencies of the margins: up to just below the Nyquist frequency pi / dt
         self.omega = obj.log_grid(1e-2 / self.t_final, np.pi / self.dt * (1 - 1e-9), 60)
+
+    def evaluate(self, X: np.ndarray) -> np.ndarray:
+        """Objectives of a batch of weights; unstable designs get +inf in every objective.
+
+        With ``backend="compiled"`` and objectives among ``t_p, M_p, e_IAE``, the gains, the
+        loop and its sampled objectives come from one compiled kernel per design
+        (:mod:`scmpaper.control.kernels.digital`); otherwise, and for every row the kernel
+        flags, from the numpy path (:meth:`closed_loop` and
+        :func:`scmpaper.control.digital.step_objectives`). Both give the same numbers to
+        rounding.
+
+        Parameters
+        ----------
+        X : array_like, shape (n, s + 1)
+            Weights ``[Q_1, ..., Q_s, R]``, one design per row (a single design is accepted).
+
+        Returns
+        -------
+        ndarray, shape (n, k)
+            Columns in the order of ``objective_names``; NaN in every column for a design
+            whose Riccati iteration did not converge.
+        """
+        names = self.objective_names
+        s = self.plant.A.shape[0]
+        if (self.backend != "compiled" or not set(names) <= set(obj.EXACT)
+                or s > _kernel_order() or self.Bz.shape[1] != 1):
+            return super().evaluate(X)
+        X = self._weights(X)
+        n = X.shape[0]
+        if n == 0:
+            return np.empty((0, self.n_obj))
+        F3, K, ok = self._compiled(X)
+        if not ok.all():  # the numpy path for what the kernel left
+            rest = np.flatnonzero(~ok)
+            loops = self.closed_loop(X[rest])
+            built = loops.finite()  # a Riccati iteration that failed gives NaN gains
+            F3[rest] = np.nan
+            if built.any():
+                part = obj.discrete_time_objectives(loops.select(built), obj.EXACT,
+                                                    dt=self.dt, n_steps=self.n_steps,
+                                                    overshoot=self.overshoot)
+                F3[rest[built]] = np.column_stack([part[nm] for nm in obj.EXACT])
+        return obj.assemble(n, names, {nm: F3[:, obj.EXACT.index(nm)] for nm in names})
+
+    def _weights(self, X: np.ndarray) -> np.ndarray:
+        X = as_designs(X, self.n_var)
+        if np.any(X[:, -1] <= 0) or np.any(X[:, :-1] < 0):
+            raise ValueError("X must hold weights Q_i >= 0 and R > 0")
+        return X
+
+    def _compiled(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``[t_p, M_p, e_IAE]``, gains and a mask of rows done by the compiled kernel."""
+        from ..control import kernels
+        from ..control.kernels import digital as kd
+
+        s, S = self.plant.A.shape[0], self.Az.shape[0]
+        Phi = np.array(self.Az[:s, :s])  # writeable C copies: one compiled version
+        Gam = np.array(self.Az[:s, s] if S > s else self.Bz[:s, 0])
+        E, Cx = np.array(self.Ez[:s, 0]), np.array(self.Cz[:s])
+        M = self._predictor()
+        prm = np.array([self.dt, 1e-14, 64, digital.SETTLE_TOL, digital.SETTLE_FRACTION,
+                        digital.STABILITY_TOL, digital.PEAK_TOL])
+        n = X.shape[0]
+        out = np.empty((n, 3 + S))
+        status = np.zeros(n, dtype=np.int8)
+        X = np.require(X, float, ["C", "W"])
+
+        def run(b: slice) -> None:
+            kd.lqr_delay_kernel(Phi, Gam, E, Cx, M, X[b], self.n_steps, prm, out[b],
+                                status[b], *kd.workspace(s, self.n_steps, S))
+
+        kernels.run_blocks(run, n)
+        F3 = out[:, :3].copy()
+        F3[:, 1] = apply_overshoot(F3[:, 1] - 1.0, self.overshoot)  # from the sampled peak
+        return F3, out[:, 3:], status == 0
+
+    def _predictor(self) -> np.ndarray:
+        """``M`` with ``K = K0 M`` (the map of :func:`scmpaper.control.lqr.dlqr`'s predictor)."""
+        s, S = self.plant.A.shape[0], self.Az.shape[0]
+        Phi = self.Az[:s, :s]
+        if S == s:
+            return np.eye(s)
+        M = np.empty((s, S))
+        blk = self.Az[:s, s:s + 1]
+        for i in range(S - s - 1, -1, -1):  # the slot of u(k-N+i) gets Phi^(N-1-i) Gamma
+            M[:, s + i:s + i + 1] = blk
+            blk = Phi @ blk
+        M[:, :s] = np.linalg.matrix_power(Phi, S - s)
+        return M
 
     def gains(self, X: np.ndarray) -> np.ndarray:
         """LQR gains ``K = [k_x, k_1, ..., k_N]`` of a batch of weights, shape (n, s + N).
@@ -131,7 +226,8 @@ class LQRDelayProblem(Problem):
 
     def _time_objectives(self, loops: ClosedLoop, names: tuple[str, ...]
                          ) -> dict[str, np.ndarray]:
-        return obj.discrete_time_objectives(loops, names, dt=self.dt, n_steps=self.n_steps)
+        return obj.discrete_time_objectives(loops, names, dt=self.dt, n_steps=self.n_steps,
+                                            overshoot=self.overshoot)
 
     def _loop_frequency(self, X: np.ndarray, loops: ClosedLoop) -> LoopFrequency:
         K = -loops.Cu
@@ -197,9 +293,16 @@ class LQRDelayProblem(Problem):
         return StepResponse(self.dt * np.arange(self.n_steps + 1), y, u)
 
 
+def _kernel_order() -> int:
+    from ..control.kernels import digital as kd  # numba is imported on first use only
+
+    return kd.S_MAX
+
+
 def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT41["tau"],
               dt: float = SECT41["dt"], t_final: float = 5.0, *,
-              objectives: tuple[str, ...] = obj.DEFAULT) -> LQRDelayProblem:
+              objectives: tuple[str, ...] = obj.DEFAULT,
+              overshoot: str = "clipped", backend: str = "compiled") -> LQRDelayProblem:
     """The LQR-weight MOP of Sect. 4.1: FOPTD plant (17)-(18), box (22), grid 20 x 30 x 10.
 
     Parameters
@@ -214,6 +317,10 @@ def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT4
         settle within about 2 s, and 5 s is used here.
     objectives : tuple of str
         Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
+    overshoot : {"clipped", "signed"}
+        Convention of M_p (:mod:`scmpaper.control.overshoot`): the clip at 0 by default.
+    backend : {"numpy", "compiled"}
+        Implementation of the objectives (see :meth:`LQRDelayProblem.evaluate`).
 
     Returns
     -------
@@ -235,6 +342,8 @@ def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT4
         plant=foptd(K, T, tau),
         dt=dt,
         t_final=t_final,
+        overshoot=overshoot,
+        backend=backend,
     )
 
 
