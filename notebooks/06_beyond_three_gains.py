@@ -132,7 +132,7 @@ for q, r in scm_runs.items():
 #   dominates; the map then does little more than the brute-force filter would;
 # * **time** grows with the evaluations (the objectives are most of it);
 # * **the Pareto set does not grow like the grid**: 444 cells at q = 3, about 100 at q = 4
-#   and 5, 916 at q = 6. The front in objective space is the same kind of surface for every
+#   and 5, 924 at q = 6. The front in objective space is the same kind of surface for every
 #   q; what the extra variables change is which designs reach it, and a coarse grid in more
 #   dimensions samples it more thinly.
 
@@ -147,7 +147,7 @@ for q, r in scm_runs.items():
 # Dask cluster (see the README); here they run one after another in this process, with a
 # budget of 4 MiB a block. The halos cost evaluations, the more the smaller the blocks and
 # the more the dimensions: a block of $n^5$ cells holds $(n + 2)^5$ with its halo, so the
-# tiny blocks here evaluate the first grid more than twice, the 2 GiB blocks of the benchmark
+# tiny blocks here evaluate the first grid about three times, the 2 GiB blocks of the benchmark
 # 1.3 to 1.4 times.
 
 # %%
