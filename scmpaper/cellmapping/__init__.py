@@ -12,10 +12,13 @@ GAIO.jl, in the order the method uses them:
 * :mod:`.polish` -- :func:`polish`: a continuous Fliege-Svaiter descent from any designs,
   off the lattice; :mod:`.hybrid` -- :func:`scm_descent`: SCM, then that descent;
 * :mod:`.compiled` -- numba kernels of the descent map and of the filter, chosen by
-  :mod:`.kernel` (``kernel.DEFAULT = "compiled"``; ``"numpy"`` for the reference code).
+  :mod:`.kernel` (``kernel.DEFAULT = "compiled"``; ``"numpy"`` for the reference code);
+* :mod:`.blocks` and :mod:`.cluster` -- :func:`solve_blocked`: the same rounds block by
+  block, each with a halo, in bounded memory, in this process or on a Dask cluster.
 """
 
 from .cellmap import descent_map, dominance_map
+from .cluster import solve_blocked
 from .descent import fliege_svaiter
 from .grid import SINK, CellGrid
 from .hybrid import SCMDescent, scm_descent
@@ -26,4 +29,4 @@ from .unravel import Unravelled, unravel
 
 __all__ = ["SINK", "CellGrid", "Polished", "RoundInfo", "SCMDescent", "SCMResult", "Solvable",
            "Unravelled", "descent_map", "dominance_map", "dominates", "fliege_svaiter",
-           "nondominated", "polish", "scm_descent", "solve", "unravel"]
+           "nondominated", "polish", "scm_descent", "solve", "solve_blocked", "unravel"]

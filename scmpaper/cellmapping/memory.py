@@ -9,6 +9,10 @@ into bytes; it is calibrated on measured peaks (10^6 cells of the triangle probl
 refuses a round that would need more than the budget, with a message that names the
 figure, the budget and what to change, before anything proportional to the grid exists.
 
+A block of :func:`scmpaper.cellmapping.cluster.solve_blocked` is a round on fewer cells;
+:func:`block_bytes` adds the fixed working set that small rounds pay almost whole, and
+:func:`block_cells` turns a block's budget into its largest cell count.
+
 The default budget is 60 % of the machine's memory (or of the cgroup limit a container
 sets, if smaller); pass ``max_memory`` (bytes, or ``float("inf")`` to switch the check off)
 to :func:`scmpaper.cellmapping.scm.solve` or :func:`scmpaper.evaluation.groundtruth.brute_force`
@@ -107,6 +111,79 @@ def round_bytes(n_cells: int, q: int, k: int) -> int:
     618
     """
     return int(n_cells) * 8 * (24 + 6 * q + 4 * k + 3 * k * q)
+
+
+#: Bytes per element of the numpy Fliege-Svaiter solver's chunk (cells x faces x objectives,
+#: at most :data:`scmpaper.cellmapping.descent._CHUNK_ELEMENTS` at once), with a margin.
+CHUNK_ELEMENT_BYTES = 20
+
+
+def block_bytes(n_cells: int, q: int, k: int) -> int:
+    """Estimated peak bytes of a block of `n_cells` cells (its halo included), either kernel.
+
+    :func:`round_bytes` plus the working set of the numpy Fliege-Svaiter solver, which
+    solves chunks of at most 2 x 10^6 (cell, face, objective) elements at once: a fixed cost
+    that :func:`round_bytes`, calibrated on 10^6 cells, spreads over the cells, but that a
+    block of 10^4 - 10^5 cells pays almost whole. Measured on interior blocks of the triangle
+    problem (q = k = 3, numpy kernel, peak RSS of a fresh process), 3 x 10^4 to
+    2.4 x 10^5 cells peak at 1.0-1.42 times :func:`round_bytes` and 0.84-0.93 times this;
+    the compiled kernel needs far less (0.3 times :func:`round_bytes`).
+
+    Parameters
+    ----------
+    n_cells : int
+        Cells of the block and its halo.
+    q : int
+        Design variables.
+    k : int
+        Objectives.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> round(block_bytes(50_000, 3, 3) / 2**20), round(round_bytes(50_000, 3, 3) / 2**20)
+    (51, 31)
+    """
+    from .descent import _CHUNK_ELEMENTS
+
+    elements = min(int(n_cells) * k * (2**k - 1), _CHUNK_ELEMENTS)
+    return round_bytes(n_cells, q, k) + CHUNK_ELEMENT_BYTES * elements
+
+
+def block_cells(budget: float, q: int, k: int) -> int:
+    """The most cells a block (halo included) may hold within `budget` bytes.
+
+    Parameters
+    ----------
+    budget : float
+        Bytes.
+    q : int
+        Design variables.
+    k : int
+        Objectives.
+
+    Returns
+    -------
+    int
+        The largest n with ``block_bytes(n, q, k) <= budget`` (0 if none).
+
+    Examples
+    --------
+    >>> n = block_cells(2**30, 5, 3)
+    >>> block_bytes(n, 5, 3) <= 2**30 < block_bytes(n + 1, 5, 3)
+    True
+    """
+    from .descent import _CHUNK_ELEMENTS
+
+    per_cell = round_bytes(1, q, k)
+    per_element = k * (2**k - 1)
+    small = int(budget // (per_cell + CHUNK_ELEMENT_BYTES * per_element))
+    if small * per_element <= _CHUNK_ELEMENTS:
+        return max(small, 0)
+    return max(int((budget - CHUNK_ELEMENT_BYTES * _CHUNK_ELEMENTS) // per_cell), 0)
 
 
 def evaluation_bytes(n_cells: int, q: int, k: int) -> int:

@@ -359,6 +359,71 @@ def _local_map(cells: np.ndarray, image: np.ndarray, n_cells: int) -> np.ndarray
     return np.append(np.where(pos >= 0, pos, n), n)
 
 
+def _prepare(target: Solvable | Callable[[np.ndarray], np.ndarray], bounds: Any,
+             divisions: Any, refine: Any
+             ) -> tuple[Callable, CellGrid, list[np.ndarray], list[np.ndarray]]:
+    """Checked (fun, first grid, refinement factors, divisions of every round's grid)."""
+    fun, bounds, divisions, refine = _unpack(target, bounds, divisions, refine)
+    grid = CellGrid(as_bounds(bounds), divisions)
+    factors = [np.array(f, dtype=np.int64) for f in as_rounds(refine, grid.q)]
+    finest_py = [int(d) * math.prod(int(f[j]) for f in factors)
+                 for j, d in enumerate(grid.divisions)]
+    if math.prod(2 * d for d in finest_py) > 2**62:
+        raise ValueError("divisions and refine give more than 2^61 finest cells")
+    round_divisions = [grid.divisions.copy()]
+    for f in factors:
+        round_divisions.append(round_divisions[-1] * f)
+    return fun, grid, factors, round_divisions
+
+
+def _round_map(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
+              evaluate: _BatchEvaluator, desc: str, *, cell_map: str, descent_backend: str,
+              metric: str, max_step: float, step_rule: str,
+              rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Centre values and cell map of one round on the cell set ``cells``.
+
+    What :func:`solve` does on a whole round and a block of :mod:`.blocks` does on its block
+    and halo: values through the cache (each point once), then the descent, dominance or
+    identity map, with values of cells outside the set from the cache too.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        The round's grid.
+    cells : ndarray of int64, shape (n,)
+        The cell set, sorted.
+    cache : _CentreCache
+        Values already known; new ones are added.
+    evaluate : _BatchEvaluator
+        Evaluates and counts the missing points.
+    desc : str
+        Label of the progress bars.
+    cell_map, descent_backend, metric, max_step, step_rule
+        As in :func:`solve`.
+    rows : ndarray of int, optional
+        Positions in ``cells`` of the cells to map (default all); the others map to the sink.
+
+    Returns
+    -------
+    F : ndarray, shape (n, k)
+        Centre values, non-finite as +inf.
+    image : ndarray of int64, shape (n,)
+        The cell map.
+    """
+    F = _values(grid, cells, cache, evaluate, desc)
+    if cell_map == "descent":
+        image = cellmap.descent_map(
+            grid, cells, F, backend=descent_backend, metric=metric, max_step=max_step,
+            step_rule=step_rule, rows=rows,
+            values_outside=lambda c: _values(grid, c, cache, evaluate, desc),
+            evaluate_points=lambda X: evaluate(X, desc + " (trial points)"))
+    elif cell_map == "dominance":
+        image = cellmap.dominance_map(grid, cells, F, rows=rows)
+    else:  # "none": every finite cell is a fixed point
+        image = cellmap.identity_map(grid, cells, F)
+    return F, image
+
+
 def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
           bounds: Sequence[Sequence[float]] | np.ndarray | None = None,
           divisions: Sequence[int] | np.ndarray | int | None = None, *,
@@ -451,22 +516,16 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     >>> bool(np.all(np.abs(res.pareto_set[:, 0] - res.pareto_set[:, 1]) < 0.1))
     True
     """
-    fun, bounds, divisions, refine = _unpack(fun, bounds, divisions, refine)
-    bounds = as_bounds(bounds)
-    grid = CellGrid(bounds, divisions)
-    factors = [np.array(f, dtype=np.int64) for f in as_rounds(refine, grid.q)]
+    fun, grid, factors, round_divisions = _prepare(fun, bounds, divisions, refine)
     chunk_size = _check_executor(chunk_size, executor)
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
     if dominance not in KINDS:
         raise ValueError(f"dominance must be one of {KINDS}; got {dominance!r}")
     budget = as_budget(max_memory)
-    finest_py = [int(d) * math.prod(int(f[j]) for f in factors)
-                 for j, d in enumerate(grid.divisions)]
-    if math.prod(2 * d for d in finest_py) > 2**62:
-        raise ValueError("divisions and refine give more than 2^61 finest cells")
-    finest = np.array(finest_py, dtype=np.int64)
-    cache = _CentreCache(bounds, finest)
+    options = {"cell_map": cell_map, "descent_backend": descent_backend, "metric": metric,
+               "max_step": max_step, "step_rule": step_rule}
+    cache = _CentreCache(grid.bounds, round_divisions[-1])
     evaluate = _BatchEvaluator(fun, chunk_size, executor, progress)
 
     # Probe one centre first, without enumerating the grid: a wrong output is reported, and
@@ -488,17 +547,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
             _check_round(r, n_sub, grid.q, k, budget, cached=cache.nbytes)
             grid, cells = grid.subdivide(kept, factors[r - 1])
         desc = f"SCM round {r}"
-        F = _values(grid, cells, cache, evaluate, desc)
-        if cell_map == "descent":
-            image = cellmap.descent_map(
-                grid, cells, F, backend=descent_backend, metric=metric, max_step=max_step,
-                step_rule=step_rule,
-                values_outside=lambda c, g=grid, d=desc: _values(g, c, cache, evaluate, d),
-                evaluate_points=lambda X, d=desc: evaluate(X, d + " (trial points)"))
-        elif cell_map == "dominance":
-            image = cellmap.dominance_map(grid, cells, F)
-        else:
-            image = cellmap.identity_map(grid, cells, F)
+        F, image = _round_map(grid, cells, cache, evaluate, desc, **options)
         un = unravel(_local_map(cells, image, grid.n_cells), sink=cells.size)
         cand = np.flatnonzero(un.periodic[:-1])
         kept_pos = cand[nondominated(F[cand], kind=dominance)]
