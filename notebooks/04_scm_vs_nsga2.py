@@ -181,10 +181,11 @@ quality = runs.quality({"41": ref41, "42": ref42})
 runs.close()
 
 # %% [markdown]
-# In Sect. 4.2 the sample adds many designs off the lattice that beat grid centres: of the
-# 21,897 non-dominated centres of the 210 × 126 × 56 grid, few survive in the reference. In
-# Sect. 4.1 almost nothing of the grid and the sample survives: the evolutionary archives
-# dominate them.
+# Designs off the lattice beat the grid's centres: in Sect. 4.2, of the 21,897 non-dominated
+# centres of the 210 × 126 × 56 grid 4,944 survive the Sobol sample alone, and 3 the full
+# reference; in Sect. 4.1 no centre of the 40 × 60 × 20 grid survives the sample. The
+# final references are mostly the archives of the runs compared: a method's share of its
+# points says how much of the front it found first, but also how densely it samples it.
 #
 # ## Sect. 4.1: LQR weights, first order plant with delay
 #
@@ -266,4 +267,41 @@ print(tables.format_goal(rows42, "SCM + 3x3x3 + descent"))
 # %% [markdown]
 # ## Conclusion
 #
-# CONCLUSION
+# Against a reference that favours no method, at equal evaluations (SCM's and the descent's
+# added together):
+#
+# * **Sect. 4.2: SCM + descent leads both baselines, but not by the factor asked for.** With
+#   30 × 18 × 8 refined 3 × 3 × 3 and 16 descent evaluations a kept centre (about 58,000 in
+#   all) it has the largest hypervolume ratio and about half the IGD+ of the best baseline,
+#   MOEA/D (which beats NSGA-II here); the goal of a tenth is missed by a factor of about 5.
+#   SCM alone on the same grid, with about 16,000 evaluations, already matches NSGA-II at
+#   58,000 in IGD+. At the paper's 7 × 7 × 7 refinement plus the descent (about 381,000
+#   evaluations) the hypervolume goal is met again and the IGD+ ratio to the best baseline
+#   at the same budget, 10 seeds, is 0.29 (`bench/bench_fair_comparison.py`, `BENCHMARKS.md`).
+# * **Sect. 4.1: NSGA-II wins clearly**, with less than a tenth of SCM + descent's IGD+ and
+#   most of the reference front (MOEA/D is behind SCM + descent here). The paper's grid
+#   has only 65 kept cells, and $t_p$, a multiple of the sample time, is piecewise constant
+#   in the weights, so the descent has little to work with: its difference quotients are 0
+#   or jumps.
+# * **Why the IGD+ goal is missed.** (i) Most Sect. 4.2 designs stop Pareto critical after one
+#   or two steps, on the faces $k_p = 50$ and $k_d = 2$ of the box, leaving much of their
+#   budget unspent: the descent converges to the front but does not spread along it, while
+#   an evolutionary archive keeps filling the gaps. (ii) IGD+ is an average distance to the
+#   reference points, and three quarters of those are the baselines' own archive points: a
+#   method is close to points it found itself, so the reference (fair in that it contains
+#   everyone's best) still rewards density. (iii) The hypervolume, which does not depend on
+#   who found the reference points, puts the methods much closer: their ratios differ in the
+#   fourth decimal.
+# * **On the paper's claim** that a genetic algorithm may miss parts of the front: NSGA-II
+#   misses none here; MOEA/D does (in the zooms above its seed 0 leaves most of the
+#   $t_p$–$e_{IAE}$ edge below $t_p$ = 0.105 s empty in Sect. 4.2, and several $t_p$ levels of
+#   Sect. 4.1 thin), though its indicators over the whole front are good. What SCM offers is
+#   a deterministic, complete picture of the front from one run, and with a continuous phase
+#   after the grid, a better front than either at the same cost in Sect. 4.2.
+#
+# The same comparison on the DC motor problem of notebook 05 (four objectives, a front that
+# reaches a face of the box) is in `BENCHMARKS.md`: there SCM + descent is far behind
+# NSGA-II. A fifth of NSGA-II's front lies near the face $k_i = 1$ of the box (a small
+# integral gain: phase margins up to 168° where SCM's designs stop at 140°), which the
+# refined grid's centres reach only to $k_i = 4.3$, and the descent cannot walk there: it
+# accepts only steps that improve every objective, and a smaller $k_i$ costs ITAE.
