@@ -30,7 +30,8 @@ import os
 import subprocess
 import sys
 import time
-from pathlib import Path
+
+from scmpaper.cellmapping.memory import process_memory, reset_peak_memory
 
 ANCHORS = [[0.2, 0.2, 0.2, 0.2, 0.2], [0.8, 0.2, 0.5, 0.5, 0.3], [0.3, 0.9, 0.6, 0.2, 0.7]]
 BOUNDS = [[0.0, 1.0]] * 5
@@ -47,31 +48,17 @@ def digest(cells) -> str:
     return hashlib.sha1(cells.tobytes()).hexdigest()[:12]
 
 
-def _status() -> dict[str, int]:
-    out = {}
-    for line in Path("/proc/self/status").read_text().splitlines():
-        key, _, value = line.partition(":")
-        if key in ("VmRSS", "VmHWM"):
-            out[key] = int(value.split()[0]) * 1024
-    return out
-
-
-def _reset_peak() -> int:
-    Path("/proc/self/clear_refs").write_text("5")
-    return _status()["VmRSS"]
-
-
 def in_memory(n: int) -> dict:
     """solve() on n^5 cells in this (fresh) process."""
     from scmpaper.cellmapping.scm import solve
 
     p = problem()
     solve(p, p.bounds, (4,) * 5, progress=False)  # warm up imports and caches
-    base = _reset_peak()
+    base = reset_peak_memory()
     t0 = time.perf_counter()
     res = solve(p, p.bounds, (n,) * 5, progress=False)
     seconds = time.perf_counter() - t0
-    return {"cells": n**5, "seconds": seconds, "peak": _status()["VmHWM"] - base,
+    return {"cells": n**5, "seconds": seconds, "peak": process_memory()["VmHWM"] - base,
             "n_evaluations": res.n_evaluations, "n_pareto": res.n_pareto,
             "digest": digest(res.cells)}
 
@@ -87,16 +74,16 @@ def blocked(client, n: int, max_memory: float, progress: bool) -> dict:
 
     p = problem()
     solve_blocked(p, p.bounds, (6,) * 5, client=client, progress=False)  # warm up workers
-    base = client.run(_reset_peak)
-    driver_base = _reset_peak()
+    base = client.run(reset_peak_memory)
+    driver_base = reset_peak_memory()
     t0 = time.perf_counter()
     res = solve_blocked(p, p.bounds, (n,) * 5, client=client, max_memory=max_memory,
                         progress=progress)
     seconds = time.perf_counter() - t0
-    peaks = {w: s["VmHWM"] - base[w] for w, s in client.run(_status).items()}
+    peaks = {w: s["VmHWM"] - base[w] for w, s in client.run(process_memory).items()}
     info = res.rounds[0]
     return {"cells": n**5, "seconds": seconds, "worker_peak": max(peaks.values()),
-            "driver_peak": _status()["VmHWM"] - driver_base,
+            "driver_peak": process_memory()["VmHWM"] - driver_base,
             "n_evaluations": res.n_evaluations, "n_pareto": res.n_pareto,
             "n_candidates": info.n_candidates, "digest": digest(res.cells)}
 

@@ -259,30 +259,24 @@ def test_out_problems_are_reported_before_the_solve_runs(tmp_path, monkeypatch, 
     assert calls == []  # the objectives were never called
 
 
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux /proc")
 def test_a_huge_grid_is_refused_at_once_with_little_memory(tmp_path):
-    # in a subprocess, so that its peak memory is its own: the kernel's VmHWM of its own
-    # address space (ru_maxrss would start from the pytest process's peak, which a child
-    # inherits on Linux)
+    # in a subprocess, so that its peak memory is its own (process_memory: the kernel's VmHWM
+    # of the new process image, not ru_maxrss, which a child inherits from pytest)
     code = (
-        "import resource, time\n"
-        "from pathlib import Path\n"
-        "t0 = time.perf_counter()\n"
+        "import time\n"
         "from scmpaper.cellmapping.scm import solve\n"
-        "from scmpaper.cellmapping.memory import MemoryBudgetError\n"
+        "from scmpaper.cellmapping.memory import MemoryBudgetError, process_memory\n"
         "t1 = time.perf_counter()\n"
         "try:\n"
         "    solve(lambda X: X ** 2, [[-1, 1]] * 3, (500, 500, 500), progress=False)\n"
         "except MemoryBudgetError as e:\n"
-        "    status = Path('/proc/self/status')\n"
-        "    hwm = [int(line.split()[1]) for line in status.read_text().splitlines()\n"
-        "           if line.startswith('VmHWM')] if status.exists() else []\n"
-        "    print('refused', time.perf_counter() - t1,\n"
-        "          hwm[0] if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+        "    print('refused', time.perf_counter() - t1, process_memory()['VmHWM'])\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True).stdout.split()
     assert out[0] == "refused"
     assert float(out[1]) < 2.0  # seconds from the call to the refusal (0.02 s when idle)
-    assert int(out[2]) < 400 * 1024  # KiB: the imports, not 125 million cells
+    assert int(out[2]) < 400 * 2**20  # bytes: the imports, not 125 million cells
 
 
 def test_the_result_is_written_before_the_summary(tmp_path, monkeypatch):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from scmpaper.cellmapping.cluster import solve_blocked
-from scmpaper.cellmapping.memory import round_bytes
+from scmpaper.cellmapping.memory import process_memory, reset_peak_memory, round_bytes
 from scmpaper.cellmapping.scm import solve
 from scmpaper.evaluation.testproblems import triangle_problem
 
@@ -163,20 +163,6 @@ def _run_twice(dask_scheduler):
     return [k for k, n in starts.items() if n > 1]
 
 
-def _reset_peak():
-    Path("/proc/self/clear_refs").write_text("5")  # VmHWM := VmRSS (Linux)
-    return _status()["VmRSS"]
-
-
-def _status():
-    out = {}
-    for line in Path("/proc/self/status").read_text().splitlines():
-        key, _, value = line.partition(":")
-        if key in ("VmRSS", "VmHWM"):
-            out[key] = int(value.split()[0]) * 1024
-    return out
-
-
 def _use_kernel(name):
     from scmpaper.cellmapping import kernel
 
@@ -194,10 +180,10 @@ def test_each_workers_peak_memory_stays_within_its_budget(client, kernel):
     previous = client.run(_use_kernel, kernel)
     try:
         solve_blocked(TRIANGLE, TRIANGLE.bounds, (12, 12, 12), client=client, progress=False)
-        base = client.run(_reset_peak)
+        base = client.run(reset_peak_memory)
         res = solve_blocked(TRIANGLE, TRIANGLE.bounds, div, client=client, progress=False,
                             max_memory=budget)
-        peak = {w: s["VmHWM"] - base[w] for w, s in client.run(_status).items()}
+        peak = {w: s["VmHWM"] - base[w] for w, s in client.run(process_memory).items()}
         assert all(0 < p <= budget for p in peak.values()), (peak, budget)
         # the control: the same round in one piece, measured the same way, exceeds it
         whole = client.submit(_whole_round_peak, div, pure=False).result()
@@ -209,7 +195,7 @@ def test_each_workers_peak_memory_stays_within_its_budget(client, kernel):
 
 
 def _whole_round_peak(div):
-    base = _reset_peak()
+    base = reset_peak_memory()
     solve(TRIANGLE, TRIANGLE.bounds, div, progress=False)
-    return _status()["VmHWM"] - base
+    return process_memory()["VmHWM"] - base
 

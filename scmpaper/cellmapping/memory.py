@@ -236,3 +236,40 @@ def check_memory(n_bytes: float, budget: float, what: str, hint: str) -> None:
     if n_bytes > budget:
         raise MemoryBudgetError(f"{what} would need about {_fmt(n_bytes)} of memory, more than "
                                 f"the budget of {_fmt(budget)}; {hint}")
+
+
+def process_memory() -> dict[str, int]:
+    """This process's resident memory now and at its peak, in bytes (Linux ``/proc``).
+
+    The peak is the kernel's high-water mark of the current process image (``VmHWM``), unlike
+    ``getrusage``'s ``ru_maxrss``, which survives ``exec`` and so reports a child started from
+    a large parent as at least the parent's size.
+
+    Returns
+    -------
+    dict
+        ``{"VmRSS": bytes now, "VmHWM": peak bytes}``.
+
+    Raises
+    ------
+    OSError
+        Where ``/proc/self/status`` does not exist (not Linux).
+    """
+    out = {}
+    for line in Path("/proc/self/status").read_text().splitlines():
+        key, _, value = line.partition(":")
+        if key in ("VmRSS", "VmHWM"):
+            out[key] = int(value.split()[0]) * 1024  # the kernel reports kB
+    return out
+
+
+def reset_peak_memory() -> int:
+    """Reset this process's peak (``VmHWM``) to its current resident memory (Linux).
+
+    Returns
+    -------
+    int
+        The resident bytes now: the baseline to subtract from a later ``VmHWM``.
+    """
+    Path("/proc/self/clear_refs").write_text("5")  # 5: reset the high-water mark
+    return process_memory()["VmRSS"]

@@ -376,16 +376,9 @@ def controller_closed_loop(plant: control.StateSpace | control.TransferFunction,
         return pid_closed_loop(plant, gains)
     if structure in FILTERED:
         return _filtered_closed_loop(plant, gains, structure)
-    A, B, C, D = siso_matrices(plant)
-    names = STRUCTURES[structure][0]
-    gains = np.asarray(gains, dtype=float)
-    if gains.ndim != 2 or gains.shape[1] != len(names):
-        raise ValueError(f"gains must have shape (n, {len(names)}) as rows {list(names)} for "
-                         f"controller {structure!r}; got {gains.shape}")
-    if D != 0.0:
-        raise ValueError("plant must be strictly proper (D = 0)")
+    A, B, C, names, gains = _plant_and_gains(plant, gains, structure)
     if structure in ("pid_error", "pd"):
-        _relative_degree_two(B, C, D, structure)
+        _relative_degree_two(B, C, 0.0, structure)  # D = 0: checked
     N = float(filter_N)
     if structure == "pidf" and not (np.isfinite(N) and N > 0):
         raise ValueError(f"filter_N must be finite and > 0; got {filter_N!r}")
@@ -431,14 +424,12 @@ def controller_closed_loop(plant: control.StateSpace | control.TransferFunction,
     return ClosedLoop(A=Acl, B=Bcl, C=Ccl, D=np.zeros(n), Cu=Ku, Du=Du)
 
 
-def _filtered_closed_loop(plant: control.StateSpace | control.TransferFunction,
-                          gains: np.ndarray, structure: str) -> ClosedLoop:
-    """Closed loops of the structures of :data:`FILTERED`: state ``[x, z, xf]``.
+def _plant_and_gains(plant: control.StateSpace | control.TransferFunction, gains: np.ndarray,
+                     structure: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple,
+                                              np.ndarray]:
+    """The plant's ``A, B, C``, the structure's gain names and the gains as (n, p) floats.
 
-    With ``e_d = c r - y`` the filter state obeys ``T_f xf' = e_d - xf``, so that
-    ``(e_d - xf) / T_f = s / (1 + T_f s) e_d``, and
-    ``u = kp (b r - y) + ki z + kd (e_d - xf) / T_f``; "pidf_t" has ``b = 1, c = 0``,
-    "pidf_tb" has ``c = 0``.
+    Raises a ValueError for gains of the wrong shape or a plant that is not strictly proper.
     """
     A, B, C, D = siso_matrices(plant)
     names = STRUCTURES[structure][0]
@@ -448,6 +439,19 @@ def _filtered_closed_loop(plant: control.StateSpace | control.TransferFunction,
                          f"controller {structure!r}; got {gains.shape}")
     if D != 0.0:
         raise ValueError("plant must be strictly proper (D = 0)")
+    return A, B, C, names, gains
+
+
+def _filtered_closed_loop(plant: control.StateSpace | control.TransferFunction,
+                          gains: np.ndarray, structure: str) -> ClosedLoop:
+    """Closed loops of the structures of :data:`FILTERED`: state ``[x, z, xf]``.
+
+    With ``e_d = c r - y`` the filter state obeys ``T_f xf' = e_d - xf``, so that
+    ``(e_d - xf) / T_f = s / (1 + T_f s) e_d``, and
+    ``u = kp (b r - y) + ki z + kd (e_d - xf) / T_f``; "pidf_t" has ``b = 1, c = 0``,
+    "pidf_tb" has ``c = 0``.
+    """
+    A, B, C, names, gains = _plant_and_gains(plant, gains, structure)
     n, s = gains.shape[0], A.shape[0]
     kp, ki, kd, tf = (gains[:, j] for j in range(4))
     if np.any(~(tf > 0)):
