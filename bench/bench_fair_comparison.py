@@ -19,7 +19,7 @@ Indicators as in the notebook: objectives normalised by the ideal and nadir of t
 front, hypervolume (``moocore``) with reference point 1.1 on every axis as a ratio to the
 reference front's, IGD+ (``moocore``) over a fixed subset of 20,000 reference points. The
 notebook and this script share :mod:`scmpaper.evaluation.campaign`,
-:mod:`scmpaper.evaluation.reference` and :mod:`scmpaper.paper.tables`.
+:mod:`scmpaper.evaluation.reference` and :mod:`scmpaper.paper.comparison_tables`.
 
 Usage::
 
@@ -42,7 +42,14 @@ from scmpaper.app.problem_files import load_spec
 from scmpaper.cellmapping import hybrid
 from scmpaper.evaluation import campaign, reference
 from scmpaper.evaluation.quality import ReferenceFront
-from scmpaper.paper import tables
+from scmpaper.paper.comparison_tables import (
+    QualityRow,
+    format_descent,
+    format_goal,
+    format_quality,
+    format_sources,
+    quality_rows,
+)
 from scmpaper.problems import lqr_foptd, pid_oscillator
 
 LABELS = {"moead": "MOEA/D", "nsga2": "NSGA-II"}  # slower first
@@ -82,7 +89,7 @@ def main() -> None:
     print(f"{problem.name}: budget {budget:,} evaluations, {args.seeds} seeds per algorithm, "
           f"{args.workers} workers; {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
-    print(tables.format_descent({"SCM + descent": ours}))
+    print(format_descent({"SCM + descent": ours}))
 
     runs = campaign.Campaign(args.workers)
     for alg in LABELS:
@@ -98,22 +105,22 @@ def main() -> None:
     full = fair.including(**{scm_name: (ours.scm.pareto_set, ours.scm.pareto_front),
                              ours_name: (ours.X, ours.F)},
                           **campaign.outputs(outcomes, args.problem))
-    print(tables.format_sources(full, {**LABELS, "grid": "grid centres",
+    print(format_sources(full, {**LABELS, "grid": "grid centres",
                                        "sample": "Sobol sample"}))
     ref = ReferenceFront(full.front, np.full(full.front.shape[1], 1.1), igd_points=20_000)
     quality = runs.quality({args.problem: ref})
     runs.close()
 
     labels = {alg: f"{label} pop {settings[alg]['pop_size']}" for alg, label in LABELS.items()}
-    rows = tables.quality_rows(ref, {scm_name: (ours.scm.n_evaluations, ours.scm.pareto_front),
-                                     ours_name: (budget, ours.F)},
-                               outcomes, quality, args.problem, labels)
+    rows = quality_rows(ref, {scm_name: (ours.scm.n_evaluations, ours.scm.pareto_front),
+                              ours_name: (budget, ours.F)},
+                        outcomes, quality, args.problem, labels)
     seconds = {scm_name: ours.scm_seconds, ours_name: ours.scm_seconds + ours.descent_seconds}
-    rows = [tables.QualityRow(**{**r.__dict__, "seconds": seconds.get(r.name, r.seconds)})
+    rows = [QualityRow(**{**r.__dict__, "seconds": seconds.get(r.name, r.seconds)})
             for r in rows]
     print("\nmedian [IQR] over the seeds for the MOEAs; s/run: median wall seconds per run")
-    print(tables.format_quality(rows, name_width=28, seconds=True))
-    print(tables.format_goal(rows, ours_name))
+    print(format_quality(rows, name_width=28, seconds=True))
+    print(format_goal(rows, ours_name))
     print(f"\nwall time {time.perf_counter() - t_start:.0f} s "
           f"(runs and reference {t_runs:.0f} s)")
 

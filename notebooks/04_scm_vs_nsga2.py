@@ -67,7 +67,7 @@ import numpy as np
 from scmpaper.cellmapping import hybrid
 from scmpaper.evaluation import campaign, reference
 from scmpaper.evaluation.quality import REF_POINT, ReferenceFront
-from scmpaper.paper import reproduce, tables
+from scmpaper.paper import comparison_tables, reproduce
 from scmpaper.problems import lqr_foptd, pid_oscillator
 from scmpaper.show import comparison_figures
 
@@ -98,8 +98,9 @@ scm42 = hybrid.scm_descent(pid, refine=[(3, 3, 3)], budget=DESCENT_BUDGET)
 scm42_first = reproduce.sect42(refine=()).result
 scm42_7 = hybrid.scm_descent(pid, budget=DESCENT_BUDGET)  # the paper's 7 x 7 x 7
 budget41, budget42 = scm41.n_evaluations, scm42.n_evaluations
-print(tables.format_descent({"Sect. 4.1, 20x30x10": scm41, "Sect. 4.2, + 3x3x3": scm42,
-                      "Sect. 4.2, + 7x7x7": scm42_7}))
+print(comparison_tables.format_descent({"Sect. 4.1, 20x30x10": scm41,
+                                        "Sect. 4.2, + 3x3x3": scm42,
+                                        "Sect. 4.2, + 7x7x7": scm42_7}))
 
 # %% [markdown]
 # *Columns:* evaluations of SCM, of the descent and both; the kept centres the descent starts
@@ -173,7 +174,7 @@ full41 = fair41.including(**single41, **campaign.outputs(outcomes, "41"))
 full42 = fair42.including(**single42, **campaign.outputs(outcomes, "42"))
 for name, f in (("Sect. 4.1", full41), ("Sect. 4.2", full42)):
     print(name)
-    print(tables.format_sources(f, LABELS), "\n")
+    print(comparison_tables.format_sources(f, LABELS), "\n")
 ref41 = ReferenceFront(full41.front, REF_POINT, igd_points=IGD_POINTS)
 ref42 = ReferenceFront(full42.front, REF_POINT, igd_points=IGD_POINTS)
 # (HV ratio, IGD+) at every checkpoint of every run; the last checkpoint is the final front
@@ -192,7 +193,7 @@ runs.close()
 # Median [IQR] over the seeds for the evolutionary algorithms.
 
 # %%
-print(tables.format_quality(tables.quality_rows(
+print(comparison_tables.format_quality(comparison_tables.quality_rows(
     ref41, {name: (budget41 if "descent" in name else scm41.scm.n_evaluations, F)
             for name, (_, F) in single41.items()}, outcomes, quality, "41", ALGORITHMS)))
 
@@ -206,9 +207,10 @@ print(tables.format_quality(tables.quality_rows(
 evals42 = {"SCM 30x18x8": scm42_first.n_evaluations, "SCM + 3x3x3": scm42.scm.n_evaluations,
            "SCM + 3x3x3 + descent": budget42, "SCM + 7x7x7": scm42_7.scm.n_evaluations,
            "SCM + 7x7x7 + descent": scm42_7.n_evaluations}
-rows42 = tables.quality_rows(ref42, {name: (evals42[name], F) for name, (_, F) in single42.items()},
-                      outcomes, quality, "42", ALGORITHMS)
-print(tables.format_quality(rows42))
+rows42 = comparison_tables.quality_rows(
+    ref42, {name: (evals42[name], F) for name, (_, F) in single42.items()},
+    outcomes, quality, "42", ALGORITHMS)
+print(comparison_tables.format_quality(rows42))
 
 # %% [markdown]
 # ## Quality against evaluations
@@ -262,7 +264,7 @@ plt.show()
 # IGD+?
 
 # %%
-print(tables.format_goal(rows42, "SCM + 3x3x3 + descent"))
+print(comparison_tables.format_goal(rows42, "SCM + 3x3x3 + descent"))
 
 # %% [markdown]
 # ## Conclusion

@@ -318,3 +318,9 @@ def test_the_example_file_runs(tmp_path):
                                     "--out", str(tmp_path)])
     assert code == 0, stderr
     assert "knee point" in stdout
+    # the summary shows the phase margin as a reader knows it: positive, in degrees
+    ranges = dict(line.strip().split(": ", 1) for line in stdout.splitlines()
+                  if line.startswith("  ") and " .. " in line)
+    low, high = (float(v) for v in ranges["PM [deg]"].split(" .. "))
+    assert 0 < low < high <= 180
+    assert "phase_margin:" not in stdout

@@ -54,7 +54,7 @@ def test_a_curve_is_the_quality_at_each_checkpoint():
 
 
 def test_the_goal_compares_with_the_best_baseline():
-    from scmpaper.paper.tables import QualityRow, format_goal
+    from scmpaper.paper.comparison_tables import QualityRow, format_goal
 
     rows = [QualityRow("ours", 100, 10, 0.9990, 1.0e-5),
             QualityRow("A (10 seeds)", 100, 10, 0.9995, 2.0e-5, 1e-4, 1e-6),

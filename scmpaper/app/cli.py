@@ -171,6 +171,7 @@ def _summary(spec, res, path: Path, seconds: float) -> int:
     import numpy as np
 
     from ..evaluation import decision
+    from ..show.labels import shown
 
     p = spec.problem
     finite = np.all(np.isfinite(res.pareto_front), axis=1)
@@ -183,8 +184,10 @@ def _summary(spec, res, path: Path, seconds: float) -> int:
         return _fail("solve", f"{spec.source}: design.bounds: no design of the box is stable "
                               f"and settled by t_final (every evaluation was infinite or "
                               f"failed); widen the box or lengthen objectives.t_final")
-    for j, name in enumerate(p.objective_names):
-        print(f"  {name:>12s}: {F[:, j].min():.4g} .. {F[:, j].max():.4g}")
+    # as a reader sees them: the phase margin positive, in degrees (minimised as -PM)
+    names, Fs = shown(p.objective_names, F)
+    for j, name in enumerate(names):
+        print(f"  {name:>12s}: {Fs[:, j].min():.4g} .. {Fs[:, j].max():.4g}")
     mask = np.ones(X.shape[0], dtype=bool)
     if spec.constraints:
         mask = decision.constraint_mask(F, p.objective_names, spec.constraints)
@@ -194,7 +197,7 @@ def _summary(spec, res, path: Path, seconds: float) -> int:
         idx = np.flatnonzero(mask)
         k = idx[decision.knee_point(F[idx])]
         print(f"  knee point: {_assignments(p.variable_names, X[k])}\n"
-              f"              {_assignments(p.objective_names, F[k])}")
+              f"              {_assignments(names, Fs[k])}")
     return 0
 
 
