@@ -64,3 +64,42 @@ def atomic_copy(source: str | os.PathLike, path: str | os.PathLike) -> Path:
     Path
     """
     return _replace_with(Path(path), lambda tmp: shutil.copyfile(source, tmp))
+
+
+def check_writable(path: str | os.PathLike, what: str) -> Path:
+    """`path` as a file that :func:`atomic_write` can write later, checked before any work.
+
+    Its folder need not exist yet (:func:`atomic_write` makes it): then the nearest
+    existing parent must be a folder that accepts a new file.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to be written.
+    what : str
+        The argument's name, for the messages (``"--out"``, ``"out"``).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ValueError
+        If `path` is a folder, its folder cannot be made, or nothing can be written there.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{what}: {path} is a folder; the result cannot be written there")
+    probe = path.parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ValueError(f"{what}: {probe} is a file, so {path.parent} cannot be made")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".scmpaper-write-test-")
+    except OSError as exc:
+        raise ValueError(f"{what}: cannot write into {probe} ({exc.strerror})") from None
+    os.close(fd)
+    os.unlink(tmp)
+    return path

@@ -165,6 +165,29 @@ def test_the_result_file_holds_the_result(tmp_path):
     assert [p.name for p in out.parent.iterdir()] == ["result.json"]
 
 
+
+def test_an_unwritable_out_is_reported_before_any_evaluation(tmp_path):
+    calls = []
+
+    def fun(X):
+        calls.append(len(X))
+        return TRIANGLE.evaluate(X)
+
+    (tmp_path / "file").write_text("")
+    for out, match in ((tmp_path, "is a folder"), (tmp_path / "file" / "r.json", "is a file")):
+        with pytest.raises(ValueError, match=f"out: .*{match}"):
+            solve_blocked(fun, TRIANGLE.bounds, (6, 6, 6), progress=False, out=out)
+    assert calls == []
+
+
+def test_no_memory_limit_is_one_block():
+    whole = solve(TRIANGLE, TRIANGLE.bounds, (9, 9, 9), progress=False)
+    parts = solve_blocked(TRIANGLE, TRIANGLE.bounds, (9, 9, 9), progress=False,
+                          max_memory=float("inf"), min_blocks=1)
+    assert_same(whole, parts)
+    # one block, so no halo: every centre once, plus the driver's probe of the first centre
+    assert parts.n_evaluations == whole.n_evaluations + 1
+
 # ------------------------------------------------------------------------------- geometry
 @pytest.mark.parametrize("div, shape, halo", [((7,), (3,), 1), ((10, 7), (3, 4), 2),
                                               ((5, 6, 7), (2, 6, 3), 1),

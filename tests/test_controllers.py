@@ -148,3 +148,14 @@ def test_bad_input():
     with pytest.raises(ValueError, match="filter_N"):
         controller_closed_loop(MOTOR, np.ones((1, 3)), "pidf", filter_N=0.0)
     assert controller_closed_loop(MOTOR, np.empty((0, 3)), "pidf").A.shape == (0, 4, 4)
+
+
+@pytest.mark.parametrize("structure, gains, s, pointwise, match", [
+    ("pidf_t", np.ones((2, 3)), np.ones(4) * 1j, False, r"shape \(n, 4\)"),
+    ("pidf_t", np.ones(4), np.ones(4) * 1j, False, r"shape \(n, 4\)"),
+    ("pid", np.ones((2, 3)), np.ones((3, 2)) * 1j, False, r"s must have shape \(m,\)"),
+    ("pidf_tb", np.ones((2, 5)), np.ones(3) * 1j, True, r"s must have shape \(2,\)"),
+])
+def test_controller_response_names_a_wrong_shape(structure, gains, s, pointwise, match):
+    with pytest.raises(ValueError, match=match):
+        controller_response(structure, gains, s, pointwise=pointwise)

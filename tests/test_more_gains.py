@@ -102,6 +102,8 @@ def test_bad_ladders_and_filters():
         oscillator_gains(7)
     with pytest.raises(ValueError, match="divisions must have 5"):
         oscillator_gains(5, divisions=(2, 2, 2, 2))
+    with pytest.raises(ValueError, match="divisions must be a whole number.*30.7"):
+        oscillator_gains(4, divisions=(30.7, 18, 8, 6))  # not truncated to 30
     with pytest.raises(ValueError, match=r"bounds\[3\] \(T_f"):
         pid_problem(control.tf([1.0], [1.0, 1.0, 1.0]), [[1, 2], [1, 2], [1, 2], [0, 1]],
                     (2, 2, 2, 2), controller="pidf_t")

@@ -22,7 +22,6 @@ add a command by adding a subparser there.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from collections.abc import Sequence
@@ -94,30 +93,12 @@ def _fail(command: str, message: object) -> int:
 
 
 def _output_file(folder: Path, name: str) -> Path:
-    """The file `name` in `folder`, checked writable before any work is done.
+    """The file `name` in `folder`, checked writable before any work is done."""
+    from .._files import check_writable
 
-    The folder need not exist yet (it is made when the result is written): then its
-    nearest existing parent must be a folder that accepts a new file.
-    """
-    import tempfile
-
-    target = folder / name
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"--out: {folder} is a file, not a folder")
-    if target.is_dir():
-        raise ValueError(f"--out: {target} is a folder; the result cannot be written there")
-    probe = folder
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ValueError(f"--out: {probe} is a file, so {folder} cannot be made")
-    try:
-        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".scmpaper-write-test-")
-    except OSError as exc:
-        raise ValueError(f"--out: cannot write into {probe} ({exc.strerror})") from None
-    os.close(fd)
-    os.unlink(tmp)
-    return target
+    return check_writable(folder / name, "--out")
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:

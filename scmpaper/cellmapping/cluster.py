@@ -33,6 +33,7 @@ import json
 import os
 import time
 import uuid
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -41,7 +42,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from .._checks import as_objective_values, whole_number
-from .._files import atomic_write
+from .._files import atomic_write, check_writable
 from .blocks import (
     Block,
     BlockResult,
@@ -184,7 +185,7 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
         min_blocks = whole_number(min_blocks, "min_blocks")
     if max_memory is not None:
         max_memory = as_budget(max_memory)
-    out = None if out is None else Path(out)
+    out = None if out is None else check_writable(out, "out")  # before hours of work
     options = {"cell_map": cell_map, "descent_backend": descent_backend, "metric": metric,
                "max_step": max_step, "step_rule": step_rule}
 
@@ -334,6 +335,7 @@ class _Dask:
         self.token = f"scmpaper-{uuid.uuid4().hex[:12]}"
         self.event = distributed.Event(f"{self.token}-cancel", client=self.client)
         self.fun_future = None
+        self.cancelled = False
 
     def _workers(self) -> dict:
         workers = self.client.scheduler_info(n_workers=-1)["workers"]
@@ -395,13 +397,16 @@ class _Dask:
 
     def cancel(self, futures: list) -> None:
         """Stop this run's tasks: queued ones are cancelled, running ones stop at a chunk."""
+        self.cancelled = True
         try:
             self.event.set()
             self.client.cancel(futures, force=True)
             deadline = time.monotonic() + CANCEL_TIMEOUT
-            while time.monotonic() < deadline:
-                busy = self.client.run(_busy, prefix=self.token)
-                if not any(busy.values()):
+            while any(self.client.run(_busy, prefix=self.token).values()):
+                if time.monotonic() > deadline:
+                    warnings.warn(f"solve_blocked: tasks still running {CANCEL_TIMEOUT:g} s "
+                                  "after the cancel; they stop at their next chunk of "
+                                  "objective calls", RuntimeWarning, stacklevel=2)
                     break
                 time.sleep(0.05)
         except Exception:  # noqa: BLE001 - the cluster may be gone; the first error matters
@@ -411,7 +416,8 @@ class _Dask:
         try:
             if self.fun_future is not None:
                 self.fun_future.release()
-            self.event.clear()
+            if not self.cancelled:  # a cancelled run's stragglers must still see the stop
+                self.event.clear()
         except Exception:  # noqa: BLE001 - closing after a lost cluster
             pass
         if self.own:

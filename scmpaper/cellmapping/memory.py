@@ -178,6 +178,8 @@ def block_cells(budget: float, q: int, k: int) -> int:
     """
     from .descent import _CHUNK_ELEMENTS
 
+    if budget == float("inf"):  # the check switched off: no limit but the index type's
+        return 2**62
     per_cell = round_bytes(1, q, k)
     per_element = k * (2**k - 1)
     small = int(budget // (per_cell + CHUNK_ELEMENT_BYTES * per_element))

@@ -401,7 +401,8 @@ def _round_map(grid: CellGrid, cells: np.ndarray, cache: _CentreCache,
     cell_map, descent_backend, metric, max_step, step_rule
         As in :func:`solve`.
     rows : ndarray of int, optional
-        Positions in ``cells`` of the cells to map (default all); the others map to the sink.
+        Positions in ``cells`` of the cells to map (default all); the others map to the sink
+        (``cell_map="none"`` maps every cell to itself and ignores `rows`).
 
     Returns
     -------

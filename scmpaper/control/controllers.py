@@ -317,8 +317,11 @@ def controller_response(structure: str, gains: np.ndarray, s: np.ndarray,
     ndarray of complex, shape (n, m), or (n,) with ``pointwise=True``
     """
     check_structure(structure)
-    gains = np.asarray(gains, dtype=float)
+    names, gains = _gain_rows(gains, structure)
     s = np.asarray(s, dtype=complex)
+    if s.ndim != 1 or (pointwise and s.shape[0] != gains.shape[0]):
+        want = f"({gains.shape[0]},), one point per design;" if pointwise else "(m,);"
+        raise ValueError(f"s must have shape {want} got {s.shape}")
     if structure not in FILTERED:
         basis = controller_basis(structure, s, filter_N)  # (q, m)
         return np.einsum("nq,qn->n", gains, basis) if pointwise else gains @ basis
@@ -432,14 +435,20 @@ def _plant_and_gains(plant: control.StateSpace | control.TransferFunction, gains
     Raises a ValueError for gains of the wrong shape or a plant that is not strictly proper.
     """
     A, B, C, D = siso_matrices(plant)
+    names, gains = _gain_rows(gains, structure)
+    if D != 0.0:
+        raise ValueError("plant must be strictly proper (D = 0)")
+    return A, B, C, names, gains
+
+
+def _gain_rows(gains: np.ndarray, structure: str) -> tuple[tuple, np.ndarray]:
+    """The structure's variable names and `gains` as (n, p) floats, the shape checked."""
     names = STRUCTURES[structure][0]
     gains = np.asarray(gains, dtype=float)
     if gains.ndim != 2 or gains.shape[1] != len(names):
         raise ValueError(f"gains must have shape (n, {len(names)}) as rows {list(names)} for "
                          f"controller {structure!r}; got {gains.shape}")
-    if D != 0.0:
-        raise ValueError("plant must be strictly proper (D = 0)")
-    return A, B, C, names, gains
+    return names, gains
 
 
 def _filtered_closed_loop(plant: control.StateSpace | control.TransferFunction,

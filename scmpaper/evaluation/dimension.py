@@ -15,6 +15,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from .._checks import positive, whole_number
 from ..cellmapping.pareto import nondominated
 
 
@@ -86,6 +87,9 @@ def on_front(F: np.ndarray, union: np.ndarray) -> int:
     union = np.ascontiguousarray(union, dtype=float)
     if F.size == 0 or union.size == 0:
         return 0
+    if F.ndim != 2 or union.ndim != 2 or F.shape[1] != union.shape[1]:
+        raise ValueError(f"F and union must be (m, k) and (u, k) fronts of the same k; got "
+                         f"{F.shape} and {union.shape}")
     row = np.dtype([("", float)] * F.shape[1])
     return int(np.isin(F.view(row).ravel(), union.view(row).ravel()).sum())
 
@@ -110,7 +114,9 @@ def resolution(budget: float, q: int) -> float:
     >>> round(resolution(1e8, 5), 1), round(resolution(1e8, 8), 1)
     (39.8, 10.0)
     """
-    return float(budget) ** (1.0 / int(q))
+    q = whole_number(q, "q")
+    budget = positive(budget, "budget")
+    return budget ** (1.0 / q)
 
 
 __all__ = ["in_region", "on_front", "resolution", "union_front"]

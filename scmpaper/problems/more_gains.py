@@ -24,6 +24,7 @@ import control
 import numpy as np
 
 from .._checks import whole_number
+from ..cellmapping.grid import as_counts
 from ..control import objectives as obj
 from ..control.controllers import STRUCTURES
 from ..control.plants import oscillator
@@ -51,14 +52,14 @@ def _ladder(q: int, gain_bounds: Sequence[Sequence[float]], gain_divisions: Sequ
     bounds = np.array([*gain_bounds, *(extra_box[v][0] for v in names)], dtype=float)
     if divisions is None:
         divisions = (*gain_divisions, *(extra_box[v][1] for v in names))
-    divisions = tuple(int(d) for d in divisions)
     if len(tuple(gain_divisions)) != 3:
         raise ValueError(f"gain_divisions must have 3 entries (k_p, k_i, k_d); got "
                          f"{len(tuple(gain_divisions))}")
-    if len(divisions) != q:
+    if np.ndim(divisions) == 1 and len(divisions) != q:
         raise ValueError(f"divisions must have {q} entries (one per variable "
                          f"{list(STRUCTURES[structure][0])}); got {len(divisions)}")
-    return structure, bounds, divisions
+    # whole numbers >= 1, not truncated: 30.7 cells is a mistake, not 30
+    return structure, bounds, tuple(int(d) for d in as_counts(divisions, q, "divisions"))
 
 
 def oscillator_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
