@@ -15,7 +15,7 @@
 # # Beyond three gains: the same plant with 3, 4, 5 and 6 controller parameters
 #
 # *In one line:* what each added design variable costs a grid method, how a genetic algorithm
-# does at the same cost, and the blocked solver that takes cell mapping to 10^8 cells — and
+# does at the same cost, and the blocked solver that takes cell mapping to 10⁸ cells — and
 # where cell mapping stops being the right tool.
 #
 # Both of the paper's problems have three design variables. A control engineer's next
@@ -165,14 +165,13 @@ for r_whole, r_blocked in zip(whole.rounds, blocked.rounds, strict=True):
 
 # %% [markdown]
 # How far it goes on this 2-core machine (`bench/bench_blocked.py`, `BENCHMARKS.md`): a first
-# round of **40^5 = 1.02 × 10^8 cells** of a cheap analytic five-variable problem on a
-# `LocalCluster` of two worker processes took 20 minutes on the shared machine
-# (1.2 × 10^5 evaluations per second, 1.4 evaluations per cell with the halos), each worker
-# peaking at 1.2 GB under its 2 GiB block budget and the driver at 12 MB. In memory the same
-# round would need about 85 GiB (0.9 KiB a cell at q = 5); `solve` tops out near
-# 27^5 = 1.4 × 10^7 cells on this machine's 24 GB. At the measured 17 µs per evaluation and
-# worker, 100 workers would do the round in about half a minute. Memory stops being the
-# limit; the number of cells does not.
+# round of **$40^5 = 1.02 \times 10^8$ cells** of a cheap analytic five-variable problem on a
+# `LocalCluster` of two worker processes took two minutes ($1.2 \times 10^6$ evaluations per
+# second, 1.4 evaluations per cell with the halos), each worker peaking at 395 MiB under its
+# 2 GiB block budget and the driver at 8 MiB. In memory the same round would need about
+# 85 GiB (0.9 KiB a cell at q = 5); `solve` tops out near $27^5 = 1.4 \times 10^7$ cells on
+# this machine's 24 GB. At the measured 1.7 µs per evaluation and worker, 100 workers would do
+# the round in seconds. Memory stops being the limit; the number of cells does not.
 
 # %% [markdown]
 # ## SCM against NSGA-II at equal evaluations
@@ -286,7 +285,7 @@ plt.show()
 # ## What a fixed budget buys in more dimensions
 #
 # A regular grid of $B$ cells has $B^{1/q}$ cells per axis. The paper's first grid is about 16
-# cells per axis (30 × 18 × 8 = 4,320 cells); the 10^8-cell round above is 40 per axis at
+# cells per axis (30 × 18 × 8 = 4,320 cells); the $10^8$-cell round above is 40 per axis at
 # q = 5 but only 10 at q = 8, and a refinement by 2 per axis costs $2^q$ subcells per kept
 # cell (256 at q = 8), whatever the objectives.
 
@@ -321,10 +320,10 @@ for budget in (4.32e3, 1e5, 1e6, 1e8, 1e10):
 #   is not. (The objectives ignore the control: $c \approx 1$ with $T_f \approx 0.006$ s means
 #   a kick of $k_d c / T_f$, about 300, in $u$ at $t = 0^+$; add `u_max` to the objectives
 #   before adopting such a design.)
-# * **Memory is no longer the limit** — `solve_blocked` runs 10^8 cells block by block, on a
+# * **Memory is no longer the limit** — `solve_blocked` runs $10^8$ cells block by block, on a
 #   laptop or a cluster — but the number of cells still is: at the paper's resolution a
 #   six-parameter first grid has 622,080 cells, and a 7 × ... × 7 refinement would split
-#   each kept cell into 7^6 = 117,649 subcells.
+#   each kept cell into $7^6$ = 117,649 subcells.
 #
 # What to do beyond three or four parameters:
 #
