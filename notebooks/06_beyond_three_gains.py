@@ -53,7 +53,9 @@ from scmpaper.cellmapping.memory import round_bytes
 from scmpaper.control.continuous import step_response
 from scmpaper.evaluation import campaign, dimension
 from scmpaper.evaluation.quality import REF_POINT, ReferenceFront
+from scmpaper.paper import comparison_tables
 from scmpaper.problems import oscillator_gains
+from scmpaper.show import ladder_figures
 
 Q = (3, 4, 5, 6)
 GAINS = (15, 9, 4)        # half the paper's 30 x 18 x 8 per axis, so that q = 6 fits the time
@@ -106,13 +108,7 @@ for q, p in problems.items():
     t0 = time.perf_counter()
     scm_runs[q] = scm.solve(p, progress=False)
     seconds[q] = time.perf_counter() - t0
-print(f"{'q':>2s} {'first grid':>10s} {'candidates':>11s} {'Pareto':>7s} {'refined':>9s} "
-      f"{'candidates':>11s} {'Pareto':>7s} {'evaluations':>12s}")
-for q, r in scm_runs.items():
-    r0, r1 = r.rounds
-    print(f"{q:2d} {r0.n_cells:10,d} {r0.n_candidates:7,d} ({r0.n_candidates / r0.n_cells:3.0%})"
-          f" {r0.n_pareto:6,d} {r1.n_cells:9,d} {r1.n_candidates:7,d} "
-          f"({r1.n_candidates / r1.n_cells:3.0%}) {r1.n_pareto:6,d} {r.n_evaluations:12,d}")
+print(comparison_tables.format_ladder_costs(scm_runs))
 
 # %% tags=["nbval-ignore-output"]
 for q, r in scm_runs.items():
@@ -211,16 +207,7 @@ print(f"ideal {np.round(ref.ideal, 4).tolist()}, nadir {np.round(ref.nadir, 4).t
 quality = {k: ref.quality(dimension.in_region(F, ROI)) for k, F in fronts.items()}
 share = {k: dimension.on_front(dimension.in_region(F, ROI), dimension.in_region(union, ROI))
          for k, F in fronts.items()}
-print(f"{'q':>2s} {'evaluations':>11s}  {'SCM HV':>7s} {'IGD+':>8s} {'on union':>8s}   "
-      f"{'NSGA-II HV':>10s} {'IGD+':>8s} {'on union':>8s}  (NSGA-II: median of 3 seeds)")
-for q in Q:
-    hv_s, igd_s = quality["SCM", q, 0]
-    runs_q = [k for k in fronts if k[0] == "NSGA-II" and k[1] == q]
-    hv_n = np.median([quality[k][0] for k in runs_q])
-    igd_n = np.median([quality[k][1] for k in runs_q])
-    on_n = np.median([share[k] for k in runs_q])
-    print(f"{q:2d} {budgets[q]:11,d}  {hv_s:7.4f} {igd_s:8.1e} {share['SCM', q, 0]:8d}   "
-          f"{hv_n:10.4f} {igd_n:8.1e} {on_n:8.0f}")
+print(comparison_tables.format_ladder_quality(budgets, quality, share))
 
 # %% [markdown]
 # "On union" counts a front's points that are points of the union front (in the region):
@@ -228,17 +215,11 @@ for q in Q:
 # region of interest (10 %, 50 % and 90 % quantiles over each Pareto set; NSGA-II seed 0):
 
 # %%
-X_nsga = {q: outcomes[f"q{q}", "nsga2", 0] for q in Q}
 for q in Q[1:]:
-    names = problems[q].variable_names
-    for method, X, F in (("SCM", scm_runs[q].pareto_set, scm_runs[q].pareto_front),
-                         ("NSGA-II", X_nsga[q].X, X_nsga[q].F)):
-        inside = np.all(F <= np.array(ROI), axis=1)
-        spread = "  ".join(f"{v} {np.quantile(X[inside, j], 0.1):.3f} "
-                           f"{np.quantile(X[inside, j], 0.5):.3f} "
-                           f"{np.quantile(X[inside, j], 0.9):.3f}"
-                           for j, v in enumerate(names) if j >= 3)
-        print(f"q = {q} {method:8s} {inside.sum():5d} designs   {spread}")
+    nsga = outcomes[f"q{q}", "nsga2", 0]
+    print(comparison_tables.format_added_variables(
+        problems[q].variable_names, {"SCM": (scm_runs[q].pareto_set, scm_runs[q].pareto_front),
+                                     "NSGA-II": (nsga.X, nsga.F)}, ROI))
 
 # %% tags=["nbval-ignore-output"]
 for q in Q:
@@ -246,39 +227,8 @@ for q in Q:
     print(f"q = {q}: NSGA-II {np.median(secs):5.1f} s a run (median), SCM {seconds[q]:5.2f} s")
 
 # %%
-fig, (ax_cost, ax_igd, ax_front) = plt.subplots(1, 3, figsize=(15, 4.2), layout="constrained")
-qs = np.array(Q)
-ax_cost.semilogy(qs, [scm_runs[q].rounds[0].n_cells for q in Q], "o-", label="first-grid cells")
-ax_cost.semilogy(qs, [budgets[q] for q in Q], "s-", label="evaluations (with refinement)")
-ax_cost.semilogy(qs, [scm_runs[q].rounds[0].n_candidates for q in Q], "^--",
-                 label="candidates, first grid")
-ax_cost.semilogy(qs, [scm_runs[q].n_pareto for q in Q], "x-", label="Pareto cells")
-ax_cost.set_xlabel("design variables q")
-ax_cost.set_xticks(qs)
-ax_cost.set_title("SCM: cost and result against q")
-ax_cost.legend(fontsize=8)
-for method, marker in (("SCM", "o"), ("NSGA-II", "s")):
-    keys = [k for k in fronts if k[0] == method]
-    ax_igd.semilogy([k[1] + (0.08 if method == "NSGA-II" else 0) for k in keys],
-                    [quality[k][1] for k in keys], marker, label=method, alpha=0.8)
-ax_igd.set_xlabel("design variables q")
-ax_igd.set_xticks(qs)
-ax_igd.set_ylabel("IGD+ to the union front (region of interest)")
-ax_igd.set_title("at equal evaluations")
-ax_igd.legend()
-roi_union = dimension.in_region(union, ROI)
-ax_front.plot(roi_union[:, 0], roi_union[:, 2], ".", color="0.8", ms=3, label="union")
-for q, colour in zip(Q, ("C0", "C1", "C2", "C3"), strict=True):
-    F = dimension.in_region(scm_runs[q].pareto_front, ROI)
-    ax_front.plot(F[:, 0], F[:, 2], "o", mfc="none", color=colour, ms=4, label=f"SCM q = {q}")
-F = dimension.in_region(outcomes["q6", "nsga2", 0].F, ROI)
-ax_front.plot(F[:, 0], F[:, 2], ".", color="k", ms=1, label="NSGA-II q = 6, seed 0")
-ax_front.set_xlim(0.03, 0.3)
-ax_front.set_ylim(0.02, 0.4)
-ax_front.set_xlabel("$t_p$ [s]")
-ax_front.set_ylabel("$e_{IAE}$ [s]")
-ax_front.set_title("fronts, $t_p$ against $e_{IAE}$")
-ax_front.legend(fontsize=7, markerscale=1.5)
+ladder_figures.ladder_figure(scm_runs, quality, union, ROI, outcomes["q6", "nsga2", 0].F,
+                             "NSGA-II q = 6, seed 0")
 plt.show()
 
 # %% [markdown]

@@ -1,11 +1,13 @@
-"""Plain-text tables of the comparison of notebook 04 and ``bench/bench_fair_comparison.py``.
+"""Plain-text tables of the comparisons: notebook 04 (and its benchmark) and notebook 06.
 
 * :class:`QualityRow`, :func:`quality_rows` and :func:`format_quality`: each method's
   hypervolume ratio and IGD+ against a reference front (median and IQR over the seeds for
   the evolutionary algorithms);
 * :func:`format_goal`: a method against the best baseline's median;
 * :func:`format_descent`: what the continuous descent phase did, and why its designs stopped;
-* :func:`format_sources`: where a fair reference's points came from.
+* :func:`format_sources`: where a fair reference's points came from;
+* :func:`format_ladder_costs`, :func:`format_ladder_quality`, :func:`format_added_variables`:
+  notebook 06's ladder of 3 to 6 design variables, SCM against NSGA-II at each.
 
 The figures of the same comparison are in :mod:`scmpaper.show.comparison_figures`.
 """
@@ -19,6 +21,7 @@ import numpy as np
 
 from ..cellmapping.hybrid import SCMDescent
 from ..cellmapping.polish import STOPS
+from ..cellmapping.scm import SCMResult
 from ..evaluation import campaign
 from ..evaluation.quality import ReferenceFront
 from ..evaluation.reference import FairReference
@@ -203,4 +206,92 @@ def format_sources(reference: FairReference, labels: Mapping[str, str]) -> str:
         label = labels.get(method, method) + (f" ({len(ns)} seeds)" if len(ns) > 1 else "")
         lines.append(f"{label:28} {sum(ns):>8} {100 * sum(ns) / m:>6.1f}%")
     lines.append(f"{'reference front':28} {m:>8}")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------- notebook 06: the ladder of q values
+
+def format_ladder_costs(runs: Mapping[int, SCMResult]) -> str:
+    """Cells, candidates and Pareto cells of each round of SCM for each number of variables.
+
+    Parameters
+    ----------
+    runs : mapping of int to SCMResult
+        One run with one refinement round per number of design variables q.
+
+    Returns
+    -------
+    str
+    """
+    lines = [f"{'q':>2s} {'first grid':>10s} {'candidates':>11s} {'Pareto':>7s} {'refined':>9s} "
+             f"{'candidates':>11s} {'Pareto':>7s} {'evaluations':>12s}"]
+    for q, r in runs.items():
+        cols = []
+        for info, width in zip(r.rounds, (10, 9), strict=True):
+            cols.append(f"{info.n_cells:{width},d} {info.n_candidates:7,d} "
+                        f"({info.n_candidates / info.n_cells:3.0%}) {info.n_pareto:6,d}")
+        lines.append(f"{q:2d} " + " ".join(cols) + f" {r.n_evaluations:12,d}")
+    return "\n".join(lines)
+
+
+def format_ladder_quality(budgets: Mapping[int, int],
+                          quality: Mapping[tuple[str, int, int], np.ndarray],
+                          share: Mapping[tuple[str, int, int], int]) -> str:
+    """SCM against NSGA-II (median over its seeds) at each q: HV ratio, IGD+, points on the union.
+
+    Parameters
+    ----------
+    budgets : mapping of int to int
+        Evaluations of each q (SCM's, given to NSGA-II too).
+    quality : mapping
+        ``(method, q, seed)`` to (HV ratio, IGD+); method ``"SCM"`` (seed 0) or ``"NSGA-II"``.
+    share : mapping
+        The same keys to the number of the front's points that are union points.
+
+    Returns
+    -------
+    str
+    """
+    runs = {q: [k for k in quality if k[0] == "NSGA-II" and k[1] == q] for q in budgets}
+    n_seeds = max(len(v) for v in runs.values())
+    lines = [f"{'q':>2s} {'evaluations':>11s}  {'SCM HV':>7s} {'IGD+':>8s} {'on union':>8s}   "
+             f"{'NSGA-II HV':>10s} {'IGD+':>8s} {'on union':>8s}  (NSGA-II: median of "
+             f"{n_seeds} seeds)"]
+    for q, budget in budgets.items():
+        hv_s, igd_s = quality["SCM", q, 0]
+        seeds = runs[q]
+        hv_n, igd_n = np.median([quality[k] for k in seeds], axis=0)
+        on_n = np.median([share[k] for k in seeds])
+        lines.append(f"{q:2d} {budget:11,d}  {hv_s:7.4f} {igd_s:8.1e} {share['SCM', q, 0]:8d}   "
+                     f"{hv_n:10.4f} {igd_n:8.1e} {on_n:8.0f}")
+    return "\n".join(lines)
+
+
+def format_added_variables(names: Sequence[str], fronts: Mapping[str, tuple[np.ndarray,
+                                                                             np.ndarray]],
+                           upper: Sequence[float], first: int = 3) -> str:
+    """Where the added variables lie on each Pareto set: 10/50/90 % quantiles in a region.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Variable names; those from position `first` on are shown.
+    fronts : mapping of str to (X, F)
+        Method label to its Pareto set and front.
+    upper : sequence of float
+        The region of interest ``F <= upper``.
+    first : int
+        The first added variable (after the three gains).
+
+    Returns
+    -------
+    str
+    """
+    lines = []
+    for method, (X, F) in fronts.items():
+        inside = np.all(F <= np.asarray(upper, dtype=float), axis=1)
+        spread = "  ".join(f"{v} " + " ".join(f"{np.quantile(X[inside, j], a):.3f}"
+                                               for a in (0.1, 0.5, 0.9))
+                           for j, v in enumerate(names) if j >= first)
+        lines.append(f"q = {len(names)} {method:8s} {inside.sum():5d} designs   {spread}")
     return "\n".join(lines)
