@@ -317,7 +317,7 @@ def controller_response(structure: str, gains: np.ndarray, s: np.ndarray,
     ndarray of complex, shape (n, m), or (n,) with ``pointwise=True``
     """
     check_structure(structure)
-    names, gains = _gain_rows(gains, structure)
+    _, gains = _gain_rows(gains, structure)
     s = np.asarray(s, dtype=complex)
     if s.ndim != 1 or (pointwise and s.shape[0] != gains.shape[0]):
         want = f"({gains.shape[0]},), one point per design;" if pointwise else "(m,);"
