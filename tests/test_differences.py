@@ -1,14 +1,16 @@
 """The book's page "Differences from the paper": every printed number, nothing cited outside.
 
 The paper's printed numbers live in :mod:`scmpaper.paper.printed`; the page must show each
-of them beside ours. The repository must not cite or link a file outside itself: no
-mention of the notes that lived beside it (``NOTES.md``), no link out of the book's folder.
+of them beside ours. The repository must not cite or link a file outside itself: every
+document it names is one of its own files, every link in the reader's text reaches one of
+its files, and no relative path climbs out of it.
 """
 
 from __future__ import annotations
 
 import re
 import subprocess
+import tempfile
 from pathlib import Path
 
 from scmpaper.paper import printed
@@ -46,18 +48,39 @@ def test_the_page_is_in_the_book():
     assert "differences" in (ROOT / "book" / "index.md").read_text()
 
 
+TEXT = (".py", ".md", ".toml", ".txt", ".ipynb", ".cfg", ".js", ".css")
+READER = (".md", ".ipynb")  # and the notebooks' percent scripts
+
+
 def test_nothing_cites_a_file_outside_the_repository():
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True,
                            check=True).stdout.split()
+    own = {Path(name).name for name in files}
+    # what lies beside the checkout: no absolute path may reach into it (unless the checkout
+    # sits in the system's temporary folder, where the examples' outputs go too, or at /)
+    shared_parent = ROOT.parent in (Path(tempfile.gettempdir()).resolve(), Path(ROOT.anchor))
+    beside = [] if shared_parent else [
+        f"{ROOT.parent / p.name}" for p in ROOT.parent.iterdir() if p.name != ROOT.name]
     offenders = []
     for name in files:
         path = ROOT / name
-        if path.is_symlink() or path.suffix not in (".py", ".md", ".toml", ".txt", ".ipynb",
-                                                    ".cfg", ".js", ".css"):
+        if path.is_symlink() or path.suffix not in TEXT:
             continue
         text = path.read_text(errors="replace")
-        if "NOTES.md" in text or re.search(r"\]\((?:\.\./){2,}|/work/shared|\.\./shared/",
-                                           text):
-            offenders.append(name)
-    offenders = [n for n in offenders if n != "tests/test_differences.py"]
-    assert not offenders, f"files citing something outside the repository: {offenders}"
+        # a document named by its file name is one of ours (notes kept beside the checkout
+        # are not)
+        offenders += [(name, doc) for doc in re.findall(r"\b[\w.-]+\.(?:md|pdf|tex)\b", text)
+                      if doc not in own]
+        # a relative path never climbs above the repository's root
+        offenders += [(name, rel) for rel in re.findall(r"(?:\.\./)+[\w.-]+", text)
+                      if not (path.parent / rel).resolve().is_relative_to(ROOT)]
+        offenders += [(name, far) for far in beside
+                      if re.search(re.escape(far) + r"(?![\w.-])", text)]
+        # a link in the reader's text reaches one of our files
+        if path.suffix in READER or (name.startswith("notebooks/") and path.suffix == ".py"):
+            for link in re.findall(r"\]\(([^)#\s]+)", text):
+                target = (path.parent / link).resolve()
+                if not re.match(r"[a-z]+:", link) and not (target.is_relative_to(ROOT)
+                                                           and target.exists()):
+                    offenders.append((name, link))
+    assert not offenders, f"citing something outside the repository: {offenders}"
