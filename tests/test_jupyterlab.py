@@ -30,23 +30,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from headless import MARKS, launch
 
-CHROMIUM = Path("/usr/bin/chromium")
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "notebooks" / "02_lqr_foptd.py"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--enable-unsafe-swiftshader"]
 START_TIMEOUT = 90  # s for the server to answer
 RUN_TIMEOUT = 240  # s for all cells of the notebook
 
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.slow,
-    pytest.mark.skipif(not CHROMIUM.exists(),
-                       reason="needs Debian's chromium at /usr/bin/chromium "
-                              "(apt-get install chromium)"),
-]
+pytestmark = MARKS
 
 # JupyterLab user settings for the session: every cell attached to the page (not only those
 # in view), no news or update checks (they would reach the internet)
@@ -189,7 +180,7 @@ def test_open_run_and_click_the_linked_view_in_jupyterlab(lab):
             r.abort()
 
     with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=ARGS)
+        browser = launch(p)
         try:
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             page.route("**/*", route)
