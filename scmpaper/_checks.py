@@ -115,6 +115,37 @@ def positive(value: float, name: str, *, allow_zero: bool = False) -> float:
 MAX_COUNT = 2**62
 
 
+def one_of(value: object, options: Sequence, name: str) -> object:
+    """`value` if it is one of `options`, else a ValueError naming `name` and the options.
+
+    Parameters
+    ----------
+    value : object
+        The argument.
+    options : sequence
+        Its allowed values (strings, usually).
+    name : str
+        Argument name for the error message.
+
+    Returns
+    -------
+    object
+        `value`.
+
+    Examples
+    --------
+    >>> one_of("weak", ("pareto", "weak"), "kind")
+    'weak'
+    """
+    try:
+        allowed = bool(value in options)
+    except (TypeError, ValueError):  # unhashable against a mapping's keys; an array's "=="
+        allowed = False
+    if not allowed:
+        raise ValueError(f"{name} must be one of {options}; got {value!r}")
+    return value
+
+
 def _show(value: object) -> str:
     """`value` for an error message: numpy scalars as plain Python numbers."""
     return repr(value.item() if isinstance(value, np.generic) else value)

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-from .._checks import as_objective_values, whole_number
+from .._checks import as_objective_values, one_of, whole_number
 from .._files import atomic_write, check_writable
 from .blocks import (
     Block,
@@ -171,8 +171,7 @@ def solve_blocked(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     chunk_size = whole_number(chunk_size, "chunk_size")
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
-    if dominance not in KINDS:
-        raise ValueError(f"dominance must be one of {KINDS}; got {dominance!r}")
+    one_of(dominance, KINDS, "dominance")
     if step_rule != "centre":
         raise ValueError("step_rule must be 'centre' for a blocked run: the trial rule can make "
                          "periodic groups of period > 1 that cross blocks; use solve() for it")

@@ -55,6 +55,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._checks import one_of
+
 __all__ = ["BACKENDS", "DescentDirection", "fliege_svaiter", "min_norm_point"]
 
 BACKENDS = ("fast", "cvxpy")
@@ -344,8 +346,7 @@ def fliege_svaiter(
     >>> fliege_svaiter(np.array([[[1.0, 0.0], [-1.0, 0.0]]]))
     array([[0., 0.]])
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}; got {backend!r}")
+    one_of(backend, BACKENDS, "backend")
     if not (np.isfinite(critical_tol) and critical_tol >= 0):
         raise ValueError(f"critical_tol must be finite and >= 0; got {critical_tol!r}")
     J = _as_jacobians(J, "J")

@@ -17,6 +17,8 @@ The functions that use it also take ``kernel=`` for one call.
 
 from __future__ import annotations
 
+from .._checks import one_of
+
 #: The implementations.
 KERNELS = ("numpy", "compiled")
 #: The implementation used when a call does not name one.
@@ -40,7 +42,4 @@ def check_kernel(kernel: str | None) -> str:
     ValueError
         If `kernel` (or :data:`DEFAULT`) is not one of :data:`KERNELS`.
     """
-    value = DEFAULT if kernel is None else kernel
-    if not isinstance(value, str) or value not in KERNELS:
-        raise ValueError(f"kernel must be one of {KERNELS}; got {value!r}")
-    return value
+    return one_of(DEFAULT if kernel is None else kernel, KERNELS, "kernel")

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import one_of
 from .kernel import check_kernel
 
 __all__ = ["KINDS", "dominates", "nondominated", "pareto_front"]
@@ -247,8 +248,7 @@ def nondominated(F: np.ndarray, kind: str = "pareto", *, kernel: str | None = No
     >>> nondominated(np.array([[1.0, 2.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]), kind="weak")
     array([ True,  True,  True,  True])
     """
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}; got {kind!r}")
+    one_of(kind, KINDS, "kind")
     F = _as_objectives(F)
     n = F.shape[0]
     mask = np.zeros(n, dtype=bool)

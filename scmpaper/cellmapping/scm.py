@@ -26,7 +26,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from tqdm.auto import tqdm
 
-from .._checks import as_bounds, as_objective_values, whole_number
+from .._checks import as_bounds, as_objective_values, one_of, whole_number
 from . import cellmap
 from .cellmap import check_map_options
 from .grid import SINK, CellGrid, as_rounds
@@ -521,8 +521,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     chunk_size = _check_executor(chunk_size, executor)
     check_map_options(cell_map, descent_backend=descent_backend, metric=metric,
                       max_step=max_step, step_rule=step_rule)
-    if dominance not in KINDS:
-        raise ValueError(f"dominance must be one of {KINDS}; got {dominance!r}")
+    one_of(dominance, KINDS, "dominance")
     budget = as_budget(max_memory)
     options = {"cell_map": cell_map, "descent_backend": descent_backend, "metric": metric,
                "max_step": max_step, "step_rule": step_rule}

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import one_of
+
 #: The conventions of :func:`apply`.
 OVERSHOOTS = ("clipped", "signed")
 
@@ -35,9 +37,7 @@ def check(overshoot: str) -> str:
     -------
     str
     """
-    if not isinstance(overshoot, str) or overshoot not in OVERSHOOTS:
-        raise ValueError(f"overshoot must be one of {OVERSHOOTS}; got {overshoot!r}")
-    return overshoot
+    return one_of(overshoot, OVERSHOOTS, "overshoot")
 
 
 def apply(signed: np.ndarray, overshoot: str = "clipped") -> np.ndarray:

@@ -44,7 +44,7 @@ from typing import Any, Protocol
 import numpy as np
 from pymoo.core.problem import Problem as _PymooBase
 
-from .._checks import as_bounds, positive, whole_number
+from .._checks import as_bounds, one_of, positive, whole_number
 from ..cellmapping.pareto import nondominated
 
 __all__ = ["ALGORITHMS", "History", "PymooProblem", "make_algorithm", "run_moea", "run_moea_built"]
@@ -165,8 +165,7 @@ def make_algorithm(name: str, n_obj: int, pop_size: int) -> Any:
         Population size. NSGA-III and MOEA/D use the largest Das-Dennis set of at most
         `pop_size` reference directions; MOEA/D's population is that set's size.
     """
-    if name not in ALGORITHMS:
-        raise ValueError(f"algorithm must be one of {ALGORITHMS}; got {name!r}")
+    one_of(name, ALGORITHMS, "algorithm")
     pop_size = whole_number(pop_size, "pop_size", minimum=4)
     if name == "nsga2":
         from pymoo.algorithms.moo.nsga2 import NSGA2

@@ -11,6 +11,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..._checks import one_of
 from ._checks import _check_tau_N, _columns, _square
 
 __all__ = [
@@ -28,9 +29,7 @@ SCHEMES = ("upwind1", "upwind2", "chebyshev")
 
 
 def _check_scheme(scheme: str) -> str:
-    if scheme not in SCHEMES:
-        raise ValueError(f"scheme must be one of {SCHEMES}; got {scheme!r}")
-    return scheme
+    return one_of(scheme, SCHEMES, "scheme")
 
 
 def _cheb(N: int) -> tuple[np.ndarray, np.ndarray]:

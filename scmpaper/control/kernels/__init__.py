@@ -39,6 +39,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from ..._checks import one_of
+
 #: The implementations of the objectives.
 BACKENDS = ("numpy", "compiled")
 #: The default implementation.
@@ -68,11 +70,7 @@ def check_backend(backend: str | None, name: str = "backend") -> str:
     ValueError
         If `backend` is not one of :data:`BACKENDS`.
     """
-    if backend is None:
-        return DEFAULT_BACKEND
-    if not isinstance(backend, str) or backend not in BACKENDS:
-        raise ValueError(f"{name} must be one of {BACKENDS}; got {backend!r}")
-    return backend
+    return one_of(DEFAULT_BACKEND if backend is None else backend, BACKENDS, name)
 
 
 def set_threads(n: int | None) -> None:
