@@ -30,6 +30,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .._checks import one_of
 from .descent import BACKENDS, fliege_svaiter
 from .grid import SINK, CellGrid
 from .kernel import check_kernel
@@ -108,8 +109,7 @@ def check_map_options(cell_map: str = "descent", *, descent_backend: str = "fast
                                  ("metric", metric, METRICS),
                                  ("boundary", boundary, BOUNDARIES),
                                  ("step_rule", step_rule, STEP_RULES)):
-        if not isinstance(value, str) or value not in allowed:
-            raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
+        one_of(value, allowed, name)
     if isinstance(max_step, bool) or not isinstance(max_step, int | float | np.number):
         raise ValueError(f"max_step must be a number >= 1 (cells); got {max_step!r}")
     if not (np.isfinite(max_step) and max_step >= 1):

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import as_front
+from .._checks import as_front, one_of
 from .labels import shown, shown_sign
 
 
@@ -103,8 +103,7 @@ def parallel_coordinates(front: np.ndarray, names: Sequence[str], *,
     else:
         color = color or names[-1]
         keys = labels[:n_var] + names
-        if color not in keys:
-            raise ValueError(f"color must be one of {keys}; got {color!r}")
+        one_of(color, keys, "color")
         line = dict(color=cols[keys.index(color)], colorscale="Viridis", showscale=True,
                     colorbar=dict(title=dict(text=labels[keys.index(color)])))
     fig = go.Figure(go.Parcoords(line=line, dimensions=dims))

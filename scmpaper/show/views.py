@@ -70,6 +70,7 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import one_of
 from .._files import atomic_copy, atomic_write
 from .labels import shown
 
@@ -337,8 +338,7 @@ class LinkedView:
         if not (np.all(np.isfinite(X)) and np.all(np.isfinite(F))):
             raise ValueError("pareto_set and pareto_front must be finite (drop unstable designs)")
         color = color or obj[-1]
-        if color not in var + obj:
-            raise ValueError(f"color must be one of {var + obj}; got {color!r}")
+        one_of(color, var + obj, "color")
         if space not in _SPACE_LABELS:
             raise ValueError(f"space must be 'front' or 'set'; got {space!r}")
         if selected is not None and not 0 <= selected < X.shape[0]:
