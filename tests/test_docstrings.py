@@ -91,6 +91,9 @@ def test_parameters_documented(name, obj):
     documented = _documented(sections)
     missing = [p for p in needed if p not in documented]
     assert not missing, f"{name}: parameters {missing} are not documented"
+    if target is not None and not inspect.isclass(obj):  # a stale entry misleads as much
+        stale = sorted(documented - set(needed))
+        assert not stale, f"{name}: documents {stale}, which it does not take"
 
 
 @pytest.mark.parametrize("module", MODULES, ids=[m.__name__ for m in MODULES])

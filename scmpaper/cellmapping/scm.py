@@ -333,10 +333,6 @@ def check_memory_plan(divisions: Sequence[int], refine: Sequence[Sequence[int]],
         Refinement rounds, each with one subdivision per axis.
     k : int
         Number of objectives.
-    dominance : {"pareto", "weak"}
-        The candidate filter (:func:`.pareto.nondominated`): ``"pareto"`` keeps the
-        non-dominated candidates (Definition 1), ``"weak"`` every candidate that no other one
-        beats strictly in every objective.
     max_memory : float, optional
         Budget in bytes (default :func:`.memory.default_max_memory`).
 
