@@ -7,7 +7,7 @@ import pytest
 from conftest import brute_nondominated, dominates_rows
 
 from scmpaper.cellmapping.scm import solve
-from scmpaper.evaluation.reference import fair_reference, front_faces, sobol_sample
+from scmpaper.evaluation.reference import FairReference, fair_reference, front_faces, sobol_sample
 from scmpaper.evaluation.testproblems import segment_problem
 from scmpaper.problems import lqr_foptd
 
@@ -59,3 +59,13 @@ def test_the_sample_goes_near_the_faces_of_the_front():
     p = segment_problem()
     faces = front_faces(p, np.array([[2.0, -2.0], [2.0, 1.0], [0.0, -2.0]]))
     assert (0, "hi") in faces and (1, "lo") in faces
+
+
+def test_origins_follow_their_points_through_two_inclusions():
+    base = FairReference(np.array([[0.0, 2.0], [2.0, 0.0]]), np.zeros((2, 1)),
+                         np.array(["grid", "sample"]), 2, 0.0, "two points")
+    once = base.including(A=(np.zeros((1, 1)), np.array([[1.0, 1.0]])))
+    twice = once.including(B=(np.ones((1, 1)), np.array([[0.5, 0.5]])))  # beats A's point
+    assert twice.sources == {"B": 1, "grid": 1, "sample": 1}
+    assert dict(zip(map(tuple, twice.front.tolist()), twice.origin.tolist(), strict=True)) == {
+        (0.0, 2.0): "grid", (2.0, 0.0): "sample", (0.5, 0.5): "B"}

@@ -46,9 +46,9 @@ class FairReference:
         The non-dominated objective vectors.
     designs : ndarray, shape (m, q)
         Their designs.
-    sources : dict of str to int
-        How many points of the front each part contributed (``"grid"``, ``"sample"``, and
-        one entry per method added by :meth:`including`).
+    origin : ndarray of str, shape (m,)
+        Where each point came from: ``"grid"``, ``"sample"``, or the name of a method added
+        by :meth:`including` (see :attr:`sources` for the counts).
     n_evaluations : int
         Objective evaluations of the grid and the sample.
     seconds : float
@@ -61,7 +61,7 @@ class FairReference:
 
     front: np.ndarray
     designs: np.ndarray
-    sources: dict[str, int]
+    origin: np.ndarray
     n_evaluations: int
     seconds: float
     description: str
@@ -80,28 +80,21 @@ class FairReference:
         -------
         FairReference
         """
-        parts = [("base", self.designs, self.front, self._origin())]
+        parts = [(self.designs, self.front, self.origin)]
         for name, (X, F) in fronts.items():
             X, F = np.asarray(X, dtype=float), np.asarray(F, dtype=float)
             ok = np.all(np.isfinite(F), axis=1)
-            parts.append((name, X[ok], F[ok], np.full(int(ok.sum()), name, dtype=object)))
-        X = np.vstack([p[1] for p in parts])
-        F = np.vstack([p[2] for p in parts])
-        origin = np.concatenate([p[3] for p in parts])
+            parts.append((X[ok], F[ok], np.full(int(ok.sum()), name)))
+        X, F, origin = (np.concatenate([p[i] for p in parts]) for i in range(3))
         keep = nondominated(F)
-        names, counts = np.unique(origin[keep], return_counts=True)
-        return FairReference(F[keep], X[keep], dict(zip(names.tolist(), counts.tolist(),
-                                                         strict=True)),
-                             self.n_evaluations, self.seconds,
+        return FairReference(F[keep], X[keep], origin[keep], self.n_evaluations, self.seconds,
                              self.description + f"; with {', '.join(fronts)}", self.faces)
 
-    def _origin(self) -> np.ndarray:
-        out = np.empty(self.front.shape[0], dtype=object)
-        start = 0
-        for name, n in self.sources.items():
-            out[start:start + n] = name
-            start += n
-        return out
+    @property
+    def sources(self) -> dict[str, int]:
+        """How many points of the front each part contributed, by name (sorted)."""
+        names, counts = np.unique(self.origin, return_counts=True)
+        return dict(zip(names.tolist(), counts.tolist(), strict=True))
 
 
 def front_faces(problem: Any, X: np.ndarray, *, within: float = 0.02,
@@ -175,7 +168,7 @@ def _cache_dir() -> Path:
 def _key(problem: Any, params: dict[str, Any]) -> str:
     probes = sobol_sample(problem.bounds, 3, [], seed=12345)
     values = np.asarray(problem.evaluate(probes), dtype=float)
-    desc = {"version": __version__, "params": params,
+    desc = {"version": __version__, "format": 2, "params": params,  # 2: a per-point origin
             "problem": [getattr(problem, a, None) for a in ("name", "objective_names",
                                                              "overshoot")],
             "bounds": np.asarray(problem.bounds).tolist(),
@@ -217,9 +210,7 @@ def fair_reference(problem: Any, divisions: tuple[int, ...], *, log2_sample: int
     path = _cache_dir() / f"reference-{_key(problem, params)}.npz" if cache else None
     if path is not None and path.is_file():
         with np.load(path, allow_pickle=False) as z:
-            sources = dict(zip(z["source_names"].tolist(), z["source_counts"].tolist(),
-                               strict=True))
-            return FairReference(z["front"], z["designs"], sources, int(z["n_evaluations"]),
+            return FairReference(z["front"], z["designs"], z["origin"], int(z["n_evaluations"]),
                                  0.0, str(z["description"]),
                                  [(int(a), str(s)) for a, s in z["faces"]])
     t0 = time.perf_counter()
@@ -234,23 +225,18 @@ def fair_reference(problem: Any, divisions: tuple[int, ...], *, log2_sample: int
     keep = nondominated(F)
     designs = np.vstack([grid_X, X[keep]])
     front = np.vstack([truth.front, F[keep]])
-    origin = np.r_[np.zeros(truth.cells.size, bool), np.ones(int(keep.sum()), bool)]
+    origin = np.repeat(["grid", "sample"], [truth.cells.size, int(keep.sum())])
     nd = nondominated(front)
-    designs, front, origin = designs[nd], front[nd], origin[nd]
-    order = np.argsort(origin, kind="stable")  # grid first, then sample (see _origin)
     grid_name = "x".join(map(str, truth.grid.divisions.tolist()))
     face_text = ", ".join(f"axis {a} {s}" for a, s in faces) or "none"
-    ref = FairReference(front[order], designs[order],
-                        {"grid": int((~origin).sum()), "sample": int(origin.sum())},
-                        truth.n_evaluations + X.shape[0], time.perf_counter() - t0,
+    ref = FairReference(front[nd], designs[nd], origin[nd], truth.n_evaluations + X.shape[0],
+                        time.perf_counter() - t0,
                         f"every centre of the {grid_name} grid ({truth.n_evaluations:,}) and "
                         f"{X.shape[0]:,} scrambled-Sobol designs (seed {seed}), half near the "
                         f"faces {face_text}", faces)
     if path is not None:
         buf = io.BytesIO()
-        np.savez(buf, front=ref.front, designs=ref.designs,
-                 source_names=np.array(list(ref.sources)),
-                 source_counts=np.array(list(ref.sources.values())),
+        np.savez(buf, front=ref.front, designs=ref.designs, origin=ref.origin,
                  n_evaluations=ref.n_evaluations, description=ref.description,
                  faces=np.array([[a, s] for a, s in faces], dtype=str).reshape(-1, 2))
         atomic_write(path, buf.getvalue())
