@@ -23,6 +23,7 @@ import io
 import json
 import os
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -152,13 +153,33 @@ def sobol_sample(bounds: np.ndarray, log2_n: int, faces: list[tuple[int, str]], 
     """
     lo, hi = bounds[:, 0], bounds[:, 1]
     U = qmc.Sobol(d=bounds.shape[0], scramble=True, seed=seed).random_base2(int(log2_n))
-    n = U.shape[0]
-    n_face = int(round(face_share * n)) if faces else 0
-    for i, (axis, side) in enumerate(faces):
-        rows = np.arange(i * n_face // len(faces), (i + 1) * n_face // len(faces))
+    for axis, side, rows in face_rows(U.shape[0], faces, face_share):
         depth = within * U[rows, axis]
         U[rows, axis] = 1.0 - depth if side == "hi" else depth
     return lo + (hi - lo) * U
+
+
+def face_rows(n: int, faces: Sequence[tuple[int, str]], face_share: float
+              ) -> list[tuple[int, str, np.ndarray]]:
+    """Which rows of an `n`-design sample to move near each face: `face_share` split evenly.
+
+    Parameters
+    ----------
+    n : int
+        Designs in the sample.
+    faces : sequence of (axis, "lo" | "hi")
+        The faces.
+    face_share : float
+        Share of the sample near the faces together.
+
+    Returns
+    -------
+    list of (axis, side, rows)
+        One entry per face, its rows consecutive and disjoint from the others'.
+    """
+    n_face = int(round(face_share * n)) if faces else 0
+    return [(axis, side, np.arange(i * n_face // len(faces), (i + 1) * n_face // len(faces)))
+            for i, (axis, side) in enumerate(faces)]
 
 
 def _cache_dir() -> Path:

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..control import continuous
+from ..evaluation.reference import face_rows
 from ..problems import PIDProblem, Problem
 
 
@@ -203,9 +204,7 @@ def off_lattice_sample(problem: Problem, n: int, faces: Sequence[tuple[int, str]
     rng = np.random.default_rng(seed)
     lo, hi = problem.bounds[:, 0], problem.bounds[:, 1]
     X = lo + (hi - lo) * rng.random((n, problem.n_var))
-    n_face = int(round(face_share * n)) if faces else 0
-    for i, (axis, side) in enumerate(faces):
-        rows = np.arange(i * n_face // len(faces), (i + 1) * n_face // len(faces))
+    for axis, side, rows in face_rows(n, faces, face_share):
         depth = within * (hi[axis] - lo[axis]) * rng.random(rows.size)
         X[rows, axis] = hi[axis] - depth if side == "hi" else lo[axis] + depth
     return X
