@@ -112,9 +112,8 @@ class Campaign:
 
     def __init__(self, workers: int = 2) -> None:
         self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        self._jobs: dict[RunKey, Future] = {}
-        self._budgets: dict[RunKey, int] = {}
-        self._outcomes: dict[RunKey, Outcome] | None = None
+        self._jobs: dict[RunKey, tuple[Future, int]] = {}  # the run and its budget
+        self._outcomes: dict[RunKey, Outcome] = {}
 
     def __enter__(self) -> Campaign:
         return self
@@ -146,25 +145,24 @@ class Campaign:
             Further arguments of :func:`scmpaper.evaluation.baseline.run_moea`
             (``pop_size``, ``n_history``, ``constraint``, ...).
         """
-        self._outcomes = None
-        self._budgets[key, algorithm, seed] = int(budget)
-        self._jobs[key, algorithm, seed] = self._pool.submit(
-            _timed_run, build, algorithm, budget, seed, options)
+        self._outcomes.pop((key, algorithm, seed), None)  # a run submitted again runs again
+        self._jobs[key, algorithm, seed] = (
+            self._pool.submit(_timed_run, build, algorithm, budget, seed, options), int(budget))
 
     def outcomes(self) -> dict[RunKey, Outcome]:
         """Wait for every run and return its outcome, keyed by (key, algorithm, seed).
 
-        Each finished run is reported to a book build's terminal
+        Each run is reported once, as it finishes, to a book build's terminal
         (:func:`scmpaper._progress.report`: algorithm, seed, budget, time).
         """
-        if self._outcomes is None:
-            runs = {f: k for k, f in self._jobs.items()}
-            for n, f in enumerate(as_completed(runs), 1):
-                (key, algorithm, seed), o = runs[f], f.result()
-                report(f"{algorithm}, seed {seed}, budget {self._budgets[runs[f]]} ({key}): "
-                       f"{o.seconds:.1f} s [{n}/{len(runs)} runs]")
-            self._outcomes = {k: f.result() for k, f in self._jobs.items()}
-        return self._outcomes
+        pending = {f: (k, budget) for k, (f, budget) in self._jobs.items()
+                   if k not in self._outcomes}
+        for n, f in enumerate(as_completed(pending), 1):
+            ((key, algorithm, seed), budget), o = pending[f], f.result()
+            report(f"{algorithm}, seed {seed}, budget {budget} ({key}): "
+                   f"{o.seconds:.1f} s [{n}/{len(pending)} runs]")
+            self._outcomes[key, algorithm, seed] = o
+        return {k: self._outcomes[k] for k in self._jobs}  # in the order of submission
 
     def quality(self, references: Mapping[str, ReferenceFront]) -> dict[RunKey, np.ndarray]:
         """(HV ratio, IGD+) at every checkpoint of every run, against its key's reference.
