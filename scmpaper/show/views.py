@@ -57,6 +57,7 @@ the scene and starts on a point fires clicks.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import html
 import json
@@ -339,8 +340,7 @@ class LinkedView:
             raise ValueError("pareto_set and pareto_front must be finite (drop unstable designs)")
         color = color or obj[-1]
         one_of(color, var + obj, "color")
-        if space not in _SPACE_LABELS:
-            raise ValueError(f"space must be 'front' or 'set'; got {space!r}")
+        one_of(space, tuple(_SPACE_LABELS), "space")
         if selected is not None and not 0 <= selected < X.shape[0]:
             raise ValueError(f"selected must be in [0, {X.shape[0]}); got {selected}")
         if t_max is not None and not (np.isfinite(t_max) and t_max > 0):
@@ -350,7 +350,6 @@ class LinkedView:
         self.selected: int | None = None
         self.gesture_timeout, self._clock = float(gesture_timeout), clock
         self._gesture: dict[str, Any] | None = None
-        self._camera: dict | None = None  # the view's own camera, once the figure exists
         self._max_bytes = int(max_bytes)
         self._n_samples = n_samples
         self._samples: dict[str, np.ndarray] | None = None
@@ -442,8 +441,7 @@ class LinkedView:
         space : {"front", "set"}
             The space to show; the selected design stays marked.
         """
-        if space not in _SPACE_LABELS:
-            raise ValueError(f"space must be 'front' or 'set'; got {space!r}")
+        one_of(space, tuple(_SPACE_LABELS), "space")
         self.space = space
         data, labels = self._space_data(space), self._labels(space)
         with self._batch(self.scatter):
@@ -701,22 +699,25 @@ def _flatten(d: dict, prefix: str = "") -> dict:
 
 def _tap_detector(key: str):
     """The anywidget that sends a short click plotly did not report (see tap_detector.js)."""
-    import anywidget
     import ipywidgets as w
+
+    return _tap_detector_class()(key=key, layout=w.Layout(height="0px", width="0px"))
+
+
+@functools.cache
+def _tap_detector_class() -> type:
+    """The widget class, made once, in the live view only (it needs anywidget)."""
+    import anywidget
     import traitlets
 
-    global _TapDetector
-    if _TapDetector is None:
-        class TapDetector(anywidget.AnyWidget):
-            _esm = _TAP_JS
-            key = traitlets.Unicode("").tag(sync=True)
-            tap = traitlets.Dict({}).tag(sync=True)
+    class TapDetector(anywidget.AnyWidget):
+        # the live view's click fallback, run next to the FigureWidget scatter
+        _esm = (resources.files("scmpaper.show") / "static" / "tap_detector.js").read_text(
+            encoding="utf-8")
+        key = traitlets.Unicode("").tag(sync=True)
+        tap = traitlets.Dict({}).tag(sync=True)
 
-        _TapDetector = TapDetector
-    return _TapDetector(key=key, layout=w.Layout(height="0px", width="0px"))
-
-
-_TapDetector = None
+    return TapDetector
 
 
 def _json_for_script(obj: Any) -> str:
@@ -777,9 +778,6 @@ def view_subset(front: np.ndarray, n_max: int = 6000, seed: int = 0) -> np.ndarr
 # A click while the button is down only becomes pending and is committed on pointer-up if the
 # pointer did not move (a rotation drag is not a click).
 _JS = (resources.files("scmpaper.show") / "static" / "linked_view.js").read_text(encoding="utf-8")
-# The live view's click fallback, run by an anywidget next to the FigureWidget scatter.
-_TAP_JS = (resources.files("scmpaper.show") / "static" / "tap_detector.js").read_text(
-    encoding="utf-8")
 
 __all__ = ["ENV_RENDER", "LinkedView", "copy_plotlyjs", "decode_signals", "display_grid",
            "encode_signals", "linked_view", "resolve_mode", "response_store",
