@@ -183,6 +183,12 @@ def package_fingerprint() -> str:
     return h.hexdigest()
 
 
+def _check_site(out: Path) -> None:
+    """Refuse an `out` that holds a repository or a book source: it is about to be synced."""
+    if (out / ".git").exists() or (out / "conf.py").exists():
+        raise ValueError(f"out must be a site folder, not a source folder; got {str(out)!r}")
+
+
 def sync_site(html: Path, out: Path) -> tuple[int, int]:
     """Make the site folder `out` a copy of the built `html` folder.
 
@@ -204,8 +210,7 @@ def sync_site(html: Path, out: Path) -> tuple[int, int]:
         If `out` holds a ``.git`` folder or a ``conf.py`` (a repository or a book source,
         not a site).
     """
-    if (out / ".git").exists() or (out / "conf.py").exists():
-        raise ValueError(f"out must be a site folder, not a source folder; got {str(out)!r}")
+    _check_site(out)
     copied = sync_tree(html, out)
     keep = {p.relative_to(html) for p in html.rglob("*") if p.is_file()}
     removed = 0
@@ -257,8 +262,7 @@ def build_book(source: str | os.PathLike = BOOK, out: str | os.PathLike = "site"
     source, out, build = Path(source), Path(out), Path(build)
     if not (source / "conf.py").is_file():
         raise ValueError(f"source must be a folder with a conf.py; got {str(source)!r}")
-    if (out / ".git").exists() or (out / "conf.py").exists():
-        raise ValueError(f"out must be a site folder, not a source folder; got {str(out)!r}")
+    _check_site(out)  # before the long build, not after it
     build.mkdir(parents=True, exist_ok=True)
     stamp, fingerprint = build / "package.sha256", package_fingerprint()
     # outputs cached by another version of the package (or by one that left no stamp) are stale

@@ -42,6 +42,7 @@ from docutils import nodes
 from docutils.parsers.rst import Directive, directives
 
 from .._progress import ENV as PROGRESS_ENV
+from ..show.views import ENV_RENDER, plotlyjs_source
 from .book import BuildReport, NotebookRun, mathjax_folder, sync_tree
 from .notebooks import first_png, notebook_summary, thumbnail
 
@@ -128,7 +129,7 @@ def _builder_inited(app) -> None:
         log = logging.getLogger("scmpaper")
         app.scmpaper_progress = log.info
     app._scmpaper_t0 = time.perf_counter()
-    app._scmpaper_started = {}
+    app._scmpaper_started = set()  # notebooks whose execution has begun
     # kernels: static HTML, quiet start-up; restored in _build_finished
     ipython = Path(tempfile.mkdtemp(prefix="scmpaper-ipython-"))
     profile = ipython / "profile_default"
@@ -136,18 +137,15 @@ def _builder_inited(app) -> None:
     (profile / "ipython_kernel_config.py").write_text(KERNEL_CONFIG)
     progress_file = ipython / "progress.log"
     progress_file.touch()
-    new = {"IPYTHONDIR": str(ipython), "SCMPAPER_RENDER": "html",
+    new = {"IPYTHONDIR": str(ipython), ENV_RENDER: "html",
            "PYDEVD_DISABLE_FILE_VALIDATION": "1", PROGRESS_ENV: str(progress_file)}
     app._scmpaper_env = ({k: os.environ.get(k) for k in new}, ipython)
     os.environ.update(new)
     app._scmpaper_watch = _ProgressWatch(app, progress_file)
     if app.builder.format == "html":
-        import plotly
-
         static = Path(app.outdir) / "_static"
         sync_tree(mathjax_folder(), static / "mathjax")
-        sync_tree(Path(plotly.__file__).parent / "package_data" / "plotly.min.js",
-                  static / "plotly.min.js")
+        sync_tree(plotlyjs_source(), static / "plotly.min.js")
 
 
 class _ProgressWatch:
@@ -220,7 +218,7 @@ def _source_read(app, docname: str, source: list[str]) -> None:
         return
     todo = getattr(app, "_scmpaper_todo", [docname])
     k = todo.index(docname) + 1 if docname in todo else len(app._scmpaper_started) + 1
-    app._scmpaper_started[docname] = time.time()
+    app._scmpaper_started.add(docname)
     app._scmpaper_watch.running = (docname.rpartition("/")[2], time.time())
     app.scmpaper_progress(f"[{k}/{len(todo)}] {docname.rpartition('/')[2]}: "
                           "executing (or reading from the cache) ...")
@@ -268,8 +266,9 @@ def _doctree_read(app, doctree) -> None:
 def _page_context(app, pagename: str, templatename: str, context: dict, doctree) -> None:
     if doctree is None:
         return
-    html = "".join(n.astext() for n in doctree.findall(nodes.raw) if "html" in n.get("format", ""))
-    if "Plotly.newPlot" in html or "scmpaper-linked-view" in html:
+    # node by node: a page's figures are megabytes of JSON, not worth joining to search
+    raw = (n.astext() for n in doctree.findall(nodes.raw) if "html" in n.get("format", ""))
+    if any("Plotly.newPlot" in t or "scmpaper-linked-view" in t for t in raw):
         app.add_js_file("plotly.min.js", priority=300)
     if pagename in app.env.all_docs and _is_notebook(app, pagename):
         ipynb = _executed_notebook(app, pagename)

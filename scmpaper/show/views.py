@@ -737,9 +737,19 @@ def copy_plotlyjs(dest: str | os.PathLike) -> Path:
     -------
     Path
     """
+    return atomic_copy(plotlyjs_source(), dest)
+
+
+def plotlyjs_source() -> Path:
+    """The plotly.min.js that the installed plotly package ships (no network needed).
+
+    Returns
+    -------
+    Path
+    """
     import plotly
 
-    return atomic_copy(Path(plotly.__file__).parent / "package_data" / "plotly.min.js", dest)
+    return Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
 
 
 def view_subset(front: np.ndarray, n_max: int = 6000, seed: int = 0) -> np.ndarray:
@@ -780,6 +790,6 @@ def view_subset(front: np.ndarray, n_max: int = 6000, seed: int = 0) -> np.ndarr
 _JS = (resources.files("scmpaper.show") / "static" / "linked_view.js").read_text(encoding="utf-8")
 
 __all__ = ["ENV_RENDER", "LinkedView", "copy_plotlyjs", "decode_signals", "display_grid",
-           "encode_signals", "linked_view", "resolve_mode", "response_store",
+           "encode_signals", "linked_view", "plotlyjs_source", "resolve_mode", "response_store",
            "response_title", "sample_responses", "samples_for_budget", "use_static_renderer",
            "view_subset"]
