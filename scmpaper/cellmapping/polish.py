@@ -222,17 +222,19 @@ def polish(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray, F: np.ndarray
     if F is None:  # the starts' values are evaluated here, and counted
         F, n_start = as_objective_values(fun(X), m), m
     F0 = as_objective_values(F, m, np.shape(F)[-1], name="F")
+    F0 = np.where(np.isnan(F0), np.inf, F0)  # a failed evaluation is infeasible
     k = F0.shape[1]
     fz = _Counted(fun, lo, ext, k)
-    Z, Fc = (X - lo) / ext, np.where(np.isnan(F0), np.inf, F0)
+    Z, Fc = (X - lo) / ext, F0.copy()  # Fc: the current values, updated by the steps
     fz.record(X, Fc)
     curve = [(n_start, fz.archive()[1])] if history else []
     Xc = X.copy()  # a design that does not move is returned to the last bit
     used = np.zeros(m, dtype=np.int64)
     steps = np.zeros(m, dtype=np.int64)
     stop = np.full(m, "budget", dtype=object)
-    active = np.flatnonzero(np.all(np.isfinite(Fc), axis=1))
-    stop[~np.all(np.isfinite(Fc), axis=1)] = "critical"  # nothing to descend from
+    feasible = np.all(np.isfinite(Fc), axis=1)
+    active = np.flatnonzero(feasible)
+    stop[~feasible] = "critical"  # nothing to descend from
     while active.size:
         afford = used[active] + q + 1 <= budget
         active = active[afford]
@@ -252,14 +254,13 @@ def polish(fun: Callable[[np.ndarray], np.ndarray], X: np.ndarray, F: np.ndarray
                                 beta, max_backtracks)
         moved = active[accepted]
         Xc[moved] = fz.design(Z[moved])  # the very points evaluated
-        steps[active[accepted]] += 1
+        steps[moved] += 1
         stop[active[~accepted]] = "no step"
         active = active[accepted]
         if history:
             curve.append((int(fz.n_rows + n_start), fz.archive()[1]))
-    return Polished(Xc, Fc, X, np.where(np.isnan(F0), np.inf, F0),
-                    int(fz.n_rows + n_start), used, steps, stop.astype(str), *fz.archive(),
-                    history=curve)
+    return Polished(Xc, Fc, X, F0, int(fz.n_rows + n_start), used, steps, stop.astype(str),
+                    *fz.archive(), history=curve)
 
 
 def _line_search(fz: _Counted, Z: np.ndarray, F: np.ndarray, rows: np.ndarray,
