@@ -52,9 +52,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if unknown:
         return _fail("reproduce", f"unknown example(s) {unknown}; choose from {list(FILES)}")
     try:
-        targets = {name: _output_file(Path(args.data), FILES[name]) for name in names}
+        targets = {name: _output_file(Path(args.data), FILES[name], "--data") for name in names}
     except ValueError as exc:
-        return _fail("reproduce", str(exc).replace("--out", "--data"))
+        return _fail("reproduce", exc)
     for name in names:
         print(f"{name}: solving ...", flush=True)
         run = reproduce.sect41(progress=True) if name == "sect41" else \
@@ -92,13 +92,13 @@ def _fail(command: str, message: object) -> int:
     return 2
 
 
-def _output_file(folder: Path, name: str) -> Path:
-    """The file `name` in `folder`, checked writable before any work is done."""
+def _output_file(folder: Path, name: str, what: str = "--out") -> Path:
+    """The file `name` in `folder` (the option `what`), checked writable before any work."""
     from .._files import check_writable
 
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--out: {folder} is a file, not a folder")
-    return check_writable(folder / name, "--out")
+        raise ValueError(f"{what}: {folder} is a file, not a folder")
+    return check_writable(folder / name, what)
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:

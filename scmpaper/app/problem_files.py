@@ -48,7 +48,7 @@ from typing import Any
 import control
 import numpy as np
 
-from .._checks import MAX_COUNT
+from .._checks import MAX_COUNT, one_of
 from ..cellmapping.cellmap import MAPS
 from ..cellmapping.pareto import KINDS
 from ..control.controllers import STRUCTURES
@@ -144,10 +144,7 @@ class _Fields:
         return v
 
     def choice(self, section: str, key: str, choices: Sequence[str], default: Any) -> str:
-        v = self.raw(section, key, default)
-        if not isinstance(v, str) or v not in choices:
-            raise ValueError(f"{section}.{key}: must be one of {list(choices)}; got {v!r}")
-        return v
+        return one_of(self.raw(section, key, default), list(choices), f"{section}.{key}:")
 
 
 def _numbers(value: Any, where: str, *, min_len: int = 1) -> list[float]:

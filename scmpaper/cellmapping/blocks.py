@@ -351,9 +351,7 @@ def box_cells(grid: CellGrid, block: BoxBlock, halo: int) -> tuple[np.ndarray, n
     own : ndarray of bool, shape (n,)
         True for the cells of the box itself.
     """
-    N = grid.divisions
-    strides = np.ones(grid.q, dtype=np.int64)
-    strides[:-1] = np.cumprod(N[::-1])[:-1][::-1]
+    N, strides = grid.divisions, grid._strides
     flat = np.zeros((), dtype=np.int64)
     own = np.ones((), dtype=bool)
     for j in range(grid.q):

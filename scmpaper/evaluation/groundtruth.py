@@ -131,7 +131,7 @@ def from_values(grid: CellGrid, F: np.ndarray, seconds: float = 0.0,
         raise ValueError(f"F must have one row per cell of the grid ({grid.n_cells}); "
                          f"got shape {F.shape}")
     n_nan = int(np.count_nonzero(np.any(np.isnan(F), axis=1)))
-    F = np.where(np.isnan(F), np.inf, F)
+    # no copy with NaN made inf: the filter never keeps a non-finite row, NaN or inf
     keep = np.flatnonzero(nondominated(F, kind=kind))
     n_inf = int(np.count_nonzero(~np.all(np.isfinite(F), axis=1)))
     return GroundTruth(grid, keep, F[keep], grid.n_cells, n_inf, seconds, n_nan)
