@@ -37,6 +37,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..continuous.exact import _NOISE_END  # |y(T) - 1| below it: rounding noise, no sign
+
 #: Largest state dimension handled by the kernel (larger loops use the numpy path).
 S_MAX = 6
 # No NRT: the kernels allocate nothing (the caller passes every buffer), so numba emits no
@@ -51,8 +53,6 @@ _NOISE = 8.0 * 2.0**-52
 # point is higher by more than this (relative): the grid value is never truly higher, and
 # the walk's multiplied exponentials carry about one rounding per grid point.
 _TIE = 1e-13
-# |y(T) - 1| below this is rounding noise, no sign (exact._NOISE_END).
-_NOISE_END = 16 * 2.0**-52
 
 
 # ------------------------------------------------------------ polynomial and roots
