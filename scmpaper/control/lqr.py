@@ -346,8 +346,12 @@ def _dlqr_delay(A, B, Q, R, n, N, rtol, max_iter, on_fail) -> np.ndarray:
     return K0 @ M
 
 
+#: The doubling iteration's defaults (the compiled Sect. 4.1 kernel uses the same).
+RTOL, MAX_ITER = 1e-14, 64
+
+
 def dlqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, *,
-         method: str = "auto", rtol: float = 1e-14, max_iter: int = 64,
+         method: str = "auto", rtol: float = RTOL, max_iter: int = MAX_ITER,
          on_fail: str = "raise") -> np.ndarray:
     """Discrete LQR gains of a batch of weights, ``u(k) = -K z(k)``.
 
@@ -391,4 +395,4 @@ def dlqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, *,
     return lqr_gain(A, B, P, R)
 
 
-__all__ = ["dlqr", "input_delay_slots", "lqr_gain", "solve_dare"]
+__all__ = ["MAX_ITER", "RTOL", "dlqr", "input_delay_slots", "lqr_gain", "solve_dare"]

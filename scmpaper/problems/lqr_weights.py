@@ -117,7 +117,7 @@ class LQRDelayProblem(Problem):
         n = X.shape[0]
         if n == 0:
             return np.empty((0, self.n_obj))
-        F3, K, ok = self._compiled(X)
+        F3, _, ok = self._compiled(X)  # the kernel's gains: checked in tests only
         if not ok.all():  # the numpy path for what the kernel left
             rest = np.flatnonzero(~ok)
             loops = self.closed_loop(X[rest])
@@ -146,8 +146,8 @@ class LQRDelayProblem(Problem):
         Gam = np.array(self.Az[:s, s] if S > s else self.Bz[:s, 0])
         E, Cx = np.array(self.Ez[:s, 0]), np.array(self.Cz[:s])
         M = self._predictor()
-        prm = np.array([self.dt, 1e-14, 64, digital.SETTLE_TOL, digital.SETTLE_FRACTION,
-                        digital.STABILITY_TOL, digital.PEAK_TOL])
+        prm = np.array([self.dt, lqr.RTOL, lqr.MAX_ITER, digital.SETTLE_TOL,
+                        digital.SETTLE_FRACTION, digital.STABILITY_TOL, digital.PEAK_TOL])
         n = X.shape[0]
         out = np.empty((n, 3 + S))
         status = np.zeros(n, dtype=np.int8)
@@ -195,9 +195,7 @@ class LQRDelayProblem(Problem):
         ValueError
             For a negative Q weight or an R that is not > 0.
         """
-        X = as_designs(X, self.n_var)
-        if np.any(X[:, -1] <= 0) or np.any(X[:, :-1] < 0):
-            raise ValueError("X must hold weights Q_i >= 0 and R > 0")
+        X = self._weights(X)
         nz, s = self.Az.shape[0], self.plant.A.shape[0]
         Q = np.zeros((X.shape[0], nz, nz))
         Q[:, np.arange(s), np.arange(s)] = X[:, :s]
