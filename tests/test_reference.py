@@ -7,7 +7,13 @@ import pytest
 from conftest import brute_nondominated, dominates_rows
 
 from scmpaper.cellmapping.scm import solve
-from scmpaper.evaluation.reference import FairReference, fair_reference, front_faces, sobol_sample
+from scmpaper.evaluation.reference import (
+    PARTS,
+    FairReference,
+    fair_reference,
+    front_faces,
+    sobol_sample,
+)
 from scmpaper.evaluation.testproblems import segment_problem
 from scmpaper.problems import lqr_foptd
 
@@ -69,3 +75,7 @@ def test_origins_follow_their_points_through_two_inclusions():
     assert twice.sources == {"B": 1, "grid": 1, "sample": 1}
     assert dict(zip(map(tuple, twice.front.tolist()), twice.origin.tolist(), strict=True)) == {
         (0.0, 2.0): "grid", (2.0, 0.0): "sample", (0.5, 0.5): "B"}
+    # a reference as built names its grid and sample even when one of them kept nothing
+    built = FairReference(base.front[1:], base.designs[1:], base.origin[1:], 2, 0.0, "x",
+                          parts=PARTS)
+    assert built.sources == {"grid": 0, "sample": 1}

@@ -58,6 +58,10 @@ class FairReference:
         How it was built, in one line.
     faces : list of (int, str)
         The faces of the box the sample was concentrated near.
+    parts : tuple of str
+        Sources counted in :attr:`sources` even when none of their points is left (the grid
+        and the sample of a reference as built; an :meth:`including` result lists only the
+        sources that kept points).
     """
 
     front: np.ndarray
@@ -67,6 +71,7 @@ class FairReference:
     seconds: float
     description: str
     faces: list[tuple[int, str]] = field(default_factory=list)
+    parts: tuple[str, ...] = ()
 
     def including(self, **fronts: tuple[np.ndarray, np.ndarray]) -> FairReference:
         """The reference with the outputs of some methods added, filtered again.
@@ -95,7 +100,12 @@ class FairReference:
     def sources(self) -> dict[str, int]:
         """How many points of the front each part contributed, by name (sorted)."""
         names, counts = np.unique(self.origin, return_counts=True)
-        return dict(zip(names.tolist(), counts.tolist(), strict=True))
+        found = dict(zip(names.tolist(), counts.tolist(), strict=True))
+        return {name: found.get(name, 0) for name in sorted(set(found) | set(self.parts))}
+
+
+#: The parts of a reference as :func:`fair_reference` builds it.
+PARTS = ("grid", "sample")
 
 
 def front_faces(problem: Any, X: np.ndarray, *, within: float = 0.02,
@@ -233,7 +243,7 @@ def fair_reference(problem: Any, divisions: tuple[int, ...], *, log2_sample: int
         with np.load(path, allow_pickle=False) as z:
             return FairReference(z["front"], z["designs"], z["origin"], int(z["n_evaluations"]),
                                  0.0, str(z["description"]),
-                                 [(int(a), str(s)) for a, s in z["faces"]])
+                                 [(int(a), str(s)) for a, s in z["faces"]], PARTS)
     t0 = time.perf_counter()
     truth = brute_force(problem.evaluate, problem.bounds, divisions, progress=progress)
     grid_X = truth.grid.centres(truth.cells)
@@ -246,7 +256,7 @@ def fair_reference(problem: Any, divisions: tuple[int, ...], *, log2_sample: int
     keep = nondominated(F)
     designs = np.vstack([grid_X, X[keep]])
     front = np.vstack([truth.front, F[keep]])
-    origin = np.repeat(["grid", "sample"], [truth.cells.size, int(keep.sum())])
+    origin = np.repeat(PARTS, [truth.cells.size, int(keep.sum())])
     nd = nondominated(front)
     grid_name = "x".join(map(str, truth.grid.divisions.tolist()))
     face_text = ", ".join(f"axis {a} {s}" for a, s in faces) or "none"
@@ -254,7 +264,7 @@ def fair_reference(problem: Any, divisions: tuple[int, ...], *, log2_sample: int
                         time.perf_counter() - t0,
                         f"every centre of the {grid_name} grid ({truth.n_evaluations:,}) and "
                         f"{X.shape[0]:,} scrambled-Sobol designs (seed {seed}), half near the "
-                        f"faces {face_text}", faces)
+                        f"faces {face_text}", faces, PARTS)
     if path is not None:
         buf = io.BytesIO()
         np.savez(buf, front=ref.front, designs=ref.designs, origin=ref.origin,
