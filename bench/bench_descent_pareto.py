@@ -13,18 +13,13 @@ Run: ``python bench/bench_descent_pareto.py [--quick]``.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from scmpaper.cellmapping.descent import fliege_svaiter
 from scmpaper.cellmapping.pareto import nondominated
-
-# the O(n^2) brute force of the tests is the baseline here
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from conftest import brute_nondominated  # noqa: E402
+from scmpaper.testing import brute_nondominated  # the tests' O(n^2) oracle, a baseline here
 
 
 def best_time(fn, repeat: int = 3) -> float:

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from conftest import dominates_rows
 from scipy.spatial import cKDTree
 
 from scmpaper.cellmapping.cellmap import (
@@ -13,6 +12,7 @@ from scmpaper.cellmapping.cellmap import (
 )
 from scmpaper.cellmapping.grid import SINK, CellGrid
 from scmpaper.evaluation.testproblems import segment_problem, triangle_problem
+from scmpaper.testing import dominates_rows
 
 # f(x) = [x^T A x + b x, (x - c)^2 summed]: quadratics, so central differences are exact and
 # one-sided ones are off by exactly h f''/2.

@@ -26,8 +26,8 @@ from scmpaper.control.controllers import STRUCTURES
 from scmpaper.control.objectives import REGISTRY
 from scmpaper.control.sampled import SAMPLED
 from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem
+from scmpaper.testing import assert_same_objectives, box_designs
 
-RTOL = 1e-9
 EXACT = ("t_p", "M_p", "e_IAE")
 FREQUENCY = ("gain_margin", "phase_margin", "M_s")
 OSCILLATOR = control.ss([[0, 1], [-25, -0.1]], [[0], [25]], [[1, 0]], 0)
@@ -40,21 +40,6 @@ BOXES = {"pid": GAINS, "pid_error": GAINS, "pidf": GAINS, "pi": [[0.1, 20], [0.1
          "pidf_tbc": GAINS + [[0.01, 0.1], [0, 1], [0, 1]]}
 
 
-def assert_same(F_numpy, F_compiled, names):
-    """Same inf and NaN rows; values to RTOL relative, M_p relative to 1 + M_p."""
-    for verdict in (np.isinf, np.isnan):
-        np.testing.assert_array_equal(verdict(F_numpy).any(axis=1),
-                                      verdict(F_compiled).any(axis=1))
-    keep = np.all(np.isfinite(F_numpy), axis=1)
-    a, b = F_numpy[keep], F_compiled[keep]
-    scale = np.maximum(np.abs(a), np.abs(b))
-    if "M_p" in names:
-        j = list(names).index("M_p")
-        scale[:, j] = 1.0 + np.maximum(np.abs(a[:, j]), np.abs(b[:, j]))
-    worst = (np.abs(a - b) / np.maximum(scale, 1e-300)).max(axis=0, initial=0.0)
-    assert np.all(worst <= RTOL), dict(zip(names, worst, strict=True))
-
-
 def both(problem, X):
     problem.backend = "compiled"
     F_compiled = problem.evaluate(X)
@@ -62,11 +47,6 @@ def both(problem, X):
     F_numpy = problem.evaluate(X)
     problem.backend = "compiled"
     return F_numpy, F_compiled
-
-
-def box(problem, n, seed):
-    lo, hi = problem.bounds.T
-    return lo + (hi - lo) * np.random.default_rng(seed).random((n, problem.n_var))
 
 
 def problem(plant, structure, names, scale=1.0, **options):
@@ -93,8 +73,8 @@ def test_every_structure_and_family(plant, structure):
     _, sys, scale = plant
     for names, n in ((EXACT, 20_000), (SAMPLED, 600), (FREQUENCY, 600)):
         p = problem(sys, structure, names, scale)
-        F_numpy, F_compiled = both(p, box(p, n, seed=len(structure) + n))
-        assert_same(F_numpy, F_compiled, p.objective_names)
+        F_numpy, F_compiled = both(p, box_designs(p, n, seed=len(structure) + n))
+        assert_same_objectives(F_numpy, F_compiled, p.objective_names)
 
 
 def test_all_objectives_at_once_with_a_delay():
@@ -104,22 +84,22 @@ def test_all_objectives_at_once_with_a_delay():
                     controller="pi", delay=0.5, objectives=tuple(REGISTRY), t_final=30.0,
                     n_samples=3001)
     assert p.loops.n_states > polyroots.S_MAX
-    F_numpy, F_compiled = both(p, box(p, 200, seed=5))
+    F_numpy, F_compiled = both(p, box_designs(p, 200, seed=5))
     assert np.isfinite(F_numpy).all(axis=1).mean() > 0.5
-    assert_same(F_numpy, F_compiled, p.objective_names)
+    assert_same_objectives(F_numpy, F_compiled, p.objective_names)
 
 
 def test_sect42_every_objective():
     p = pid_oscillator(objectives=tuple(REGISTRY))
-    F_numpy, F_compiled = both(p, box(p, 1000, seed=42))
-    assert_same(F_numpy, F_compiled, p.objective_names)
+    F_numpy, F_compiled = both(p, box_designs(p, 1000, seed=42))
+    assert_same_objectives(F_numpy, F_compiled, p.objective_names)
 
 
 def test_sect41_every_objective():
     p = lqr_foptd(objectives=tuple(REGISTRY))
-    F_numpy, F_compiled = both(p, box(p, 2000, seed=41))
+    F_numpy, F_compiled = both(p, box_designs(p, 2000, seed=41))
     assert np.isfinite(F_numpy).all(axis=1).mean() > 0.5
-    assert_same(F_numpy, F_compiled, p.objective_names)
+    assert_same_objectives(F_numpy, F_compiled, p.objective_names)
 
 
 # ------------------------------------------------------------------ u(0+): exact ties
@@ -185,7 +165,7 @@ def test_initial_control_of_every_structure(structure):
     p = pid_problem(MOTOR, gains + extra, (2,) * (len(gains) + len(extra)),
                     controller=structure, objectives=("u_max", "ITAE"), t_final=T,
                     n_samples=2401)
-    X = box(p, 60, seed=3)
+    X = box_designs(p, 60, seed=3)
     t = np.linspace(0.0, T, p.n_samples)
     at_zero = np.zeros(len(X), dtype=bool)
     u0 = np.empty(len(X))
@@ -222,7 +202,7 @@ def test_hard_time_responses(names):
     p = companion_problem(names)
     F_numpy, F_compiled = both(p, X)
     assert np.isinf(F_numpy[0]).all() and np.isfinite(F_numpy[6]).all()
-    assert_same(F_numpy, F_compiled, p.objective_names)
+    assert_same_objectives(F_numpy, F_compiled, p.objective_names)
 
 
 def test_nearly_double_pole_against_the_closed_form():
@@ -243,7 +223,7 @@ def test_creeping_and_unsettled_sampled_objectives():
     # never reaches 90 % has t_r = +inf (the row is then +inf)
     X = np.array([[0.05, 2e-3], [0.5, 0.01], [0.9, 0.2], [1.0, 0.25]])
     F_numpy, F_compiled = both(p, X)
-    assert_same(F_numpy, F_compiled, p.objective_names)
+    assert_same_objectives(F_numpy, F_compiled, p.objective_names)
 
 
 def test_several_and_no_crossovers():
@@ -253,7 +233,7 @@ def test_several_and_no_crossovers():
                     objectives=FREQUENCY + ("t_p",), t_final=20.0)
     X = np.array([[0.05, 0.05], [0.03, 0.02], [3.0, 0.5], [30.0, 5.0], [0.2, 0.3]])
     F_numpy, F_compiled = both(p, X)
-    assert_same(F_numpy, F_compiled, p.objective_names)
+    assert_same_objectives(F_numpy, F_compiled, p.objective_names)
     L = p.loop_response(X[:1], p.omega)[0]
     assert np.count_nonzero(np.diff(np.abs(L) > 1)) == 3
     # a PD on the DC motor: |L| < 1 everywhere (no gain crossover: PM = 180) and the
@@ -263,7 +243,7 @@ def test_several_and_no_crossovers():
     Y = np.array([[0.5, 0.01], [0.9, 0.05]])
     F_numpy, F_compiled = both(q, Y)
     np.testing.assert_array_equal(F_compiled[:, :2], [[0.0, -180.0]] * 2)
-    assert_same(F_numpy, F_compiled, q.objective_names)
+    assert_same_objectives(F_numpy, F_compiled, q.objective_names)
     for backend in ("numpy", "compiled"):
         mg = q.loops.margins(Y, backend=backend)
         assert np.all(mg["PM"] == np.inf) and np.all(mg["GM"] == np.inf)
@@ -282,7 +262,7 @@ def test_margins_match_stability_margins():
     checked = 0
     for plant, structure in ((MOTOR, "pidf"), (LAG3, "pi"), (OSCILLATOR, "pidf_t")):
         p = problem(plant, structure, FREQUENCY, scale=0.05 if plant is LAG3 else 1.0)
-        X = box(p, 40, seed=int(rng.integers(1000)))
+        X = box_designs(p, 40, seed=int(rng.integers(1000)))
         mg = p.loops.margins(X, backend="compiled")
         for i, x in enumerate(X):
             kp, ki, kd = x[0], x[1], (x[2] if x.size > 2 else 0.0)
@@ -311,7 +291,7 @@ def test_margins_match_stability_margins():
 ], ids=["sect42", "sect41", "motor-pidf_tbc"])
 def test_a_single_design_is_its_row_of_a_batch(build):
     p = build()
-    X = box(p, 50, seed=3)
+    X = box_designs(p, 50, seed=3)
     F = p.evaluate(X)
     for i in range(0, 50, 7):
         np.testing.assert_array_equal(p.evaluate(X[i]), F[i:i + 1])
@@ -323,7 +303,7 @@ def test_a_single_design_is_its_row_of_a_batch(build):
 @pytest.mark.parametrize("structure", list(STRUCTURES))
 def test_compiled_closed_loop_is_the_numpy_one(structure):
     p = problem(MOTOR, structure, EXACT)
-    X = box(p, 200, seed=11)
+    X = box_designs(p, 200, seed=11)
     ref = p.loops.closed_loop(X)  # controllers.controller_closed_loop
     Ab, Bb, Cb, _ = p.loops.loop_plant
     S = p.loops.n_states

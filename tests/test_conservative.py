@@ -3,39 +3,14 @@
 
 import numpy as np
 import pytest
-from conftest import brute_nondominated, dominates_rows
 
 from scmpaper.cellmapping.conservative import cell_margins, cover, may_hold_pareto
 from scmpaper.cellmapping.grid import CellGrid
 from scmpaper.cellmapping.pareto import dominated_by, nondominated
-from scmpaper.evaluation.testproblems import AnchorProblem, triangle_problem
+from scmpaper.evaluation.testproblems import triangle_problem
+from scmpaper.testing import dominates_rows, face_problem, zdt3, zdt3_set
 
 TRIANGLE = triangle_problem()
-
-
-def face_problem():
-    """The triangle's anchors moved below the box (z = -3): every objective falls as z falls,
-    so the Pareto set is the triangle of the anchors' (x, y) on the face z = -2."""
-    anchors = TRIANGLE.anchors.copy()
-    anchors[:, 2] = -3.0
-    on_face = anchors.copy()
-    on_face[:, 2] = -2.0
-    return AnchorProblem(anchors, TRIANGLE.bounds), AnchorProblem(on_face, TRIANGLE.bounds)
-
-
-def zdt3(X):
-    """ZDT3 in two variables with g = 1 + 9 (x2 - 1/2)^2: a front in five pieces."""
-    g = 1 + 9 * (X[:, 1] - 0.5) ** 2
-    f1 = X[:, 0]
-    return np.column_stack([f1, g * (1 - np.sqrt(f1 / g) - f1 / g * np.sin(10 * np.pi * f1))])
-
-
-def zdt3_set(n=20001):
-    """Its Pareto set: g > 1 off the line x2 = 1/2 raises f2 at equal f1, so the set is the
-    non-dominated part of that line, sampled densely and filtered by brute force."""
-    x = np.linspace(0.0, 1.0, n)
-    X = np.column_stack([x, np.full(n, 0.5)])
-    return X[brute_nondominated(zdt3(X))]
 
 
 def test_dominated_by_matches_brute_force():

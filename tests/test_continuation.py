@@ -3,12 +3,11 @@ whose Pareto set (the triangle of the anchors) and front are known in closed for
 
 import numpy as np
 import pytest
-from conftest import dominates_rows
 from scipy.spatial import cKDTree
-from test_conservative import face_problem
 
 from scmpaper.cellmapping.continuation import trace
 from scmpaper.evaluation.testproblems import triangle_problem
+from scmpaper.testing import dominates_rows, face_problem
 
 TRIANGLE = triangle_problem()
 STEP = 0.05

@@ -14,12 +14,12 @@ import control
 import moocore
 import numpy as np
 import pytest
-from conftest import brute_weakly_nondominated
 
 from scmpaper.cellmapping.grid import CellGrid
 from scmpaper.cellmapping.scm import solve
 from scmpaper.paper import counts
 from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.testing import brute_weakly_nondominated
 
 
 def test_signed_overshoot_is_the_peak_of_a_fine_python_control_response():

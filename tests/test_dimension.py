@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import brute_nondominated
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from scmpaper.evaluation.dimension import in_region, on_front, resolution, union_front
+from scmpaper.testing import brute_nondominated
 
 
 @settings(max_examples=40, deadline=None)

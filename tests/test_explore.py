@@ -4,13 +4,13 @@
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
-from test_conservative import face_problem, zdt3, zdt3_set
 
 import scmpaper
 from scmpaper.cellmapping.exploration import explore
 from scmpaper.cellmapping.grid import CellGrid
 from scmpaper.cellmapping.invariance import ScaleQuotient, detect_invariance
 from scmpaper.evaluation.testproblems import triangle_problem
+from scmpaper.testing import face_problem, zdt3, zdt3_set
 
 TRIANGLE = triangle_problem()
 

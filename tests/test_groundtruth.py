@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from conftest import brute_nondominated
 
 from scmpaper.evaluation.groundtruth import brute_force, compare
 from scmpaper.evaluation.testproblems import segment_problem
+from scmpaper.testing import brute_nondominated
 
 
 def test_brute_force_is_the_nondominated_set_of_all_centres():

@@ -9,7 +9,6 @@ infinite verdicts, identical cell maps and identical non-dominance masks.
 
 import numpy as np
 import pytest
-from test_compiled_objectives import assert_same
 
 from scmpaper.cellmapping.cellmap import descent_map
 from scmpaper.cellmapping.grid import CellGrid
@@ -20,17 +19,7 @@ from scmpaper.control.objectives import REGISTRY
 from scmpaper.control.plants import oscillator
 from scmpaper.evaluation.testproblems import triangle_problem
 from scmpaper.problems import lqr_foptd, pid_oscillator
-
-
-def assert_same_objectives(F_numpy, F_compiled, names=("t_p", "M_p", "e_IAE")):
-    """test_compiled_objectives.assert_same with the exact family's names by default."""
-    assert_same(F_numpy, F_compiled, names)
-
-
-def box_designs(problem, n, seed):
-    lo, hi = problem.bounds.T
-    return lo + (hi - lo) * np.random.default_rng(seed).random((n, problem.n_var))
-
+from scmpaper.testing import assert_same_objectives, box_designs
 
 # ------------------------------------------------------------------ the paper's problems
 

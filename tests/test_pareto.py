@@ -3,13 +3,13 @@
 import moocore
 import numpy as np
 import pytest
-from conftest import brute_nondominated, brute_weakly_nondominated
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 
 from scmpaper.cellmapping.pareto import dominates, nondominated, pareto_front
+from scmpaper.testing import brute_nondominated, brute_weakly_nondominated
 
 
 @st.composite

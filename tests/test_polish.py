@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import brute_nondominated, dominates_rows
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -13,6 +12,7 @@ from scmpaper.cellmapping.polish import STOPS, polish
 from scmpaper.cellmapping.scm import solve
 from scmpaper.evaluation.testproblems import segment_problem, triangle_problem
 from scmpaper.problems import pid_oscillator
+from scmpaper.testing import brute_nondominated, dominates_rows
 
 
 class Counting:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import brute_nondominated
 
 from scmpaper.cellmapping.scm import solve
 from scmpaper.evaluation.baseline import run_moea
@@ -18,6 +17,7 @@ from scmpaper.evaluation.reference import (
     held_out_reference,
 )
 from scmpaper.evaluation.testproblems import AnchorProblem, triangle_problem
+from scmpaper.testing import brute_nondominated
 
 
 class Recording:

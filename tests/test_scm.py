@@ -5,32 +5,15 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-from conftest import brute_nondominated
 from scipy.spatial import cKDTree
 
 from scmpaper.cellmapping.cellmap import descent_map
 from scmpaper.cellmapping.grid import CellGrid
 from scmpaper.cellmapping.scm import SCMResult, solve
 from scmpaper.evaluation.testproblems import FonsecaFleming, segment_problem, triangle_problem
+from scmpaper.testing import brute_nondominated, sweep_nondominated_2d
 
 MAPS = ["descent", "dominance"]
-
-
-def sweep_nondominated_2d(F):
-    """Exact non-dominated mask for two objectives by a sort and a running minimum."""
-    F = np.where(np.isnan(F), np.inf, F)
-    finite = np.all(np.isfinite(F), axis=1)
-    idx = np.flatnonzero(finite)
-    order = idx[np.lexsort((F[idx, 1], F[idx, 0]))]
-    f1, f2 = F[order, 0], F[order, 1]
-    start = np.r_[True, f1[1:] != f1[:-1]]  # first of each run of equal f1 (smallest f2)
-    run_start = np.maximum.accumulate(np.where(start, np.arange(f1.size), 0))
-    cummin = np.minimum.accumulate(f2)
-    before = np.where(run_start > 0, cummin[np.maximum(run_start - 1, 0)], np.inf)
-    keep = (f2 < before) & (f2 == f2[run_start])
-    out = np.zeros(F.shape[0], dtype=bool)
-    out[order[keep]] = True
-    return out
 
 
 def test_sweep_filter_agrees_with_pairwise_brute_force():
