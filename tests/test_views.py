@@ -1,58 +1,20 @@
 """Linked view: click handler, highlight, rotation gesture, static HTML and its response store.
 
-The problem is an analytic stand-in (an underdamped second order step response) whose
-peak time and overshoot are known in closed form, so the checks do not depend on the
-numerics of the package.
+The problem is an analytic stand-in (:class:`scmpaper.testing.SecondOrder`, an underdamped
+second order step response) whose peak time and overshoot are known in closed form, so the
+checks do not depend on the numerics of the package.
 """
 
 from __future__ import annotations
 
 import json
 import re
-from typing import NamedTuple
 
 import numpy as np
 import pytest
 
 from scmpaper.show import views
-
-
-class Response(NamedTuple):
-    t: np.ndarray
-    y: np.ndarray
-    u: np.ndarray
-
-
-class SecondOrder:
-    """y = K (1 - e^{-zeta w t} (cos wd t + zeta / sqrt(1 - zeta^2) sin wd t)), u = y' / w."""
-
-    variable_names = ("omega_n", "zeta", "K")
-    objective_names = ("t_p", "M_p", "e_IAE")
-    t_final = 10.0
-
-    def response(self, x, n_points: int = 4001) -> Response:
-        w, z, k = np.asarray(x, dtype=float)
-        t = np.linspace(0.0, self.t_final, n_points)
-        wd, c = w * np.sqrt(1 - z**2), z / np.sqrt(1 - z**2)
-        e = np.exp(-z * w * t)
-        y = k * (1 - e * (np.cos(wd * t) + c * np.sin(wd * t)))
-        u = k / np.sqrt(1 - z**2) * e * np.sin(wd * t)
-        return Response(t, y, u)
-
-    def peak(self, X):
-        """Exact t_p = pi / wd and M_p = max(0, K (1 + exp(-pi zeta / sqrt(1 - zeta^2))) - 1)."""
-        X = np.atleast_2d(X)
-        w, z, k = X.T
-        tp = np.pi / (w * np.sqrt(1 - z**2))
-        mp = np.maximum(0.0, k * (1 + np.exp(-np.pi * z / np.sqrt(1 - z**2))) - 1)
-        return tp, mp
-
-    def evaluate(self, X):
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        tp, mp = self.peak(X)
-        iae = np.array([np.trapezoid(np.abs(1 - self.response(x).y), self.response(x).t)
-                        for x in X])
-        return np.column_stack([tp, mp, iae])
+from scmpaper.testing import SecondOrder
 
 
 @pytest.fixture(scope="module")
