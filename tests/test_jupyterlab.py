@@ -31,7 +31,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from headless import MARKS, launch
+
+from tests.headless import MARKS, launch
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "notebooks" / "02_lqr_foptd.py"

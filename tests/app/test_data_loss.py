@@ -1,7 +1,7 @@
 """Nothing of the user's is ever lost (issue 23): the site, the results, the build's cache.
 
 The book build is tested here with Sphinx replaced by a stand-in that writes a small HTML
-tree (``run_sphinx`` is the one step that runs Sphinx; ``tests/test_render.py`` builds real
+tree (``run_sphinx`` is the one step that runs Sphinx; ``tests/app/test_render.py`` builds real
 books). Every test names the failure it guards against; each failed on the code before
 the fix.
 """
@@ -17,14 +17,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from disks import fill_disk, tmpfs, unmount  # noqa: F401 - unmount: a fixture
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_cli import VALID, run_cli, to_toml
 
 from scmpaper import _files
 from scmpaper.app import book
 from scmpaper.app.sphinx_ext import BuildReport
+from tests.app.test_cli import VALID, run_cli, to_toml
+from tests.disks import fill_disk, tmpfs, unmount  # noqa: F401 - unmount: a fixture
 
 SETTINGS = settings(max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,

@@ -5,7 +5,6 @@ from types import SimpleNamespace
 import control
 import numpy as np
 import pytest
-from headless import MARKS, launch
 
 import scmpaper as scm
 from scmpaper.control import tuning as tu
@@ -15,6 +14,7 @@ from scmpaper.evaluation.placement import place
 from scmpaper.paper.printed import SECT42
 from scmpaper.problems.family import family_problem
 from scmpaper.show.group_views import family_view, rules_view
+from tests.headless import MARKS, launch
 
 
 def _exact(problem, x, t):

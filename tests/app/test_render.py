@@ -18,7 +18,7 @@ import pytest
 from scmpaper.app import book, cli
 from scmpaper.app.notebooks import THUMB_WIDTH, notebook_summary
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 NOTEBOOKS = ("demo_linked_view", "demo_maths")
 # src / href of script and link tags that point off the machine (absolute or protocol-relative)
 REMOTE = re.compile(r"<(?:script|link|img)\b[^>]*\b(?:src|href)\s*=\s*[\"']?\s*(?:https?:)?//",

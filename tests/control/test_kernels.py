@@ -1,10 +1,11 @@
 """The compiled kernels against the numpy reference path (and, through it, the oracles).
 
 The numpy path of every kernel is itself checked against python-control, scipy and closed
-forms (tests/test_continuous.py, tests/test_digital.py, tests/test_cellmap.py, ...); here
-the two implementations must give the same numbers: t_p, M_p and e_IAE to 1e-9 relative
-(M_p relative to the peak value 1 + M_p, the quantity the kernels compute), the same
-infinite verdicts, identical cell maps and identical non-dominance masks.
+forms (tests/control/test_continuous.py, tests/control/test_digital.py,
+tests/cellmapping/test_cellmap.py, ...); here the two implementations must give the same
+numbers: t_p, M_p and e_IAE to 1e-9 relative (M_p relative to the peak value 1 + M_p, the
+quantity the kernels compute), the same infinite verdicts, identical cell maps and
+identical non-dominance masks.
 """
 
 import numpy as np

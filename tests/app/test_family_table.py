@@ -13,7 +13,7 @@ from scmpaper.app.results import load_table
 from scmpaper.problems import pid_problem
 from scmpaper.problems.family import FamilyProblem
 
-EXAMPLES = Path(__file__).parents[1] / "examples"
+EXAMPLES = Path(__file__).parents[2] / "examples"
 
 
 def _base(**family):

@@ -23,7 +23,7 @@ from scmpaper.app import cli
 from scmpaper.app.results import load_table
 from scmpaper.problems import PIDProblem
 
-EXAMPLES = Path(__file__).parents[1] / "examples"
+EXAMPLES = Path(__file__).parents[2] / "examples"
 
 # A small valid file: 36 cells, a second to solve.
 VALID = {

@@ -10,8 +10,8 @@ from scmpaper.app import cli
 from scmpaper.app.problem_files import load_spec, spec_from_dict
 from scmpaper.app.results import load_table
 
-DATA = Path(__file__).parent / "data"
-EXAMPLES = Path(__file__).parents[1] / "examples"
+DATA = Path(__file__).parents[1] / "data"
+EXAMPLES = Path(__file__).parents[2] / "examples"
 
 
 def _base():

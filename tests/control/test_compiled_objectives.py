@@ -1,11 +1,11 @@
 """Every objective of the registry, compiled against the numpy reference (and python-control).
 
 The numpy path of each family is itself checked against python-control, scipy and closed
-forms (tests/test_objectives.py, tests/test_continuous.py, ...). Here the compiled kernels
-must give the same numbers: the same infinite and NaN verdicts, values to 1e-9 relative
-(M_p relative to the peak 1 + M_p), on random designs of every controller structure and
-every objective family, on hard cases, for single designs as for batches; and the compiled
-margins must match python-control's ``stability_margins``.
+forms (tests/control/test_objectives.py, tests/control/test_continuous.py, ...). Here the
+compiled kernels must give the same numbers: the same infinite and NaN verdicts, values to
+1e-9 relative (M_p relative to the peak 1 + M_p), on random designs of every controller
+structure and every objective family, on hard cases, for single designs as for batches;
+and the compiled margins must match python-control's ``stability_margins``.
 
 Sample sizes: the numpy reference of the sampled family costs about 0.3 ms a design and
 that of the frequency family 0.2 ms, so these tests take 600 designs a structure for them

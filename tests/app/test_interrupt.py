@@ -20,9 +20,9 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
-from test_cli import VALID, to_toml
 
 from scmpaper.app import interrupt
+from tests.app.test_cli import VALID, to_toml
 
 SCMPAPER = Path(sys.executable).parent / "scmpaper"
 pytestmark = [pytest.mark.slow,
@@ -139,9 +139,8 @@ def test_sigint_during_solve_blocked_on_dask(tmp_path_factory, delay):
 
 def test_sigint_during_render_stops_at_once_and_keeps_the_cache(tmp_path):
     """One SIGINT marked the running notebook FAILED and went on with the next."""
-    from test_render import small_book
-
     from scmpaper.app import book
+    from tests.app.test_render import small_book
 
     src = small_book(tmp_path)
     site, build = tmp_path / "site", tmp_path / "build"

@@ -78,7 +78,7 @@ def test_rows_go_to_numbers_and_back():
     assert rows_from_values(meta, columns, values) == rows
 
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+DATA = Path(__file__).resolve().parents[2] / "data"
 
 
 @pytest.mark.parametrize("path", sorted(DATA.glob("comparison_*.csv")), ids=lambda p: p.stem)

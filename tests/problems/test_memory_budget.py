@@ -19,10 +19,10 @@ import sys
 
 import numpy as np
 import pytest
-from test_cli import EXAMPLES
 
 from scmpaper.app.problem_files import load_spec, spec_from_dict
 from scmpaper.cellmapping.memory import MemoryBudgetError
+from tests.app.test_cli import EXAMPLES
 
 pytestmark = pytest.mark.skipif(not __import__("pathlib").Path("/proc/self/status").exists(),
                                 reason="needs Linux /proc")

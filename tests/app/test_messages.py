@@ -17,9 +17,6 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
-from disks import tmpfs, unmount  # noqa: F401 - unmount: a fixture
-from test_cli import VALID, run_cli, to_toml
-from test_data_loss import make_fake_book, render
 
 from scmpaper.app import book
 from scmpaper.app.problem_files import load_spec, spec_from_dict
@@ -27,6 +24,9 @@ from scmpaper.app.results import load_table, save_table
 from scmpaper.cellmapping.memory import MemoryBudgetError, check_memory
 from scmpaper.cellmapping.scm import solve
 from scmpaper.problems import PIDProblem, pid_problem
+from tests.app.test_cli import VALID, run_cli, to_toml
+from tests.app.test_data_loss import make_fake_book, render
+from tests.disks import tmpfs, unmount  # noqa: F401 - unmount: a fixture
 
 SCMPAPER = Path(sys.executable).parent / "scmpaper"
 
@@ -397,7 +397,7 @@ def test_margin_constraints_in_a_problem_file_are_in_the_units_printed(tmp_path)
     _split_by(tmp_path, d, "phase_margin", lambda v: -v, "phase_margin")
     _split_by(tmp_path, d, "phase_margin", lambda v: -v, "PM")
     # the gain margin: a ratio, or in dB by that name (a delayed loop, whose GM is finite)
-    g = tomllib.loads((Path(__file__).parent / "data" / "foptd_pi_delay.toml").read_text())
+    g = tomllib.loads((Path(__file__).parents[1] / "data" / "foptd_pi_delay.toml").read_text())
     _split_by(tmp_path, g, "gain_margin", lambda v: 1 / v, "gain_margin")
     _split_by(tmp_path, g, "gain_margin", lambda v: 20 * np.log10(1 / v), "GM_dB")
     meta, _, _ = load_table(tmp_path / "o" / "pareto.csv")
