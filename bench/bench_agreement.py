@@ -1,7 +1,7 @@
 """Check: the compiled kernels against the numpy path on 100,000 designs of every structure.
 
-The full-size version of tests/test_compiled_objectives.py (whose sample sizes keep the
-test suite short): for each controller structure on the DC motor of notebook 05 and on
+The full-size version of tests/control/test_compiled_objectives.py (whose sample sizes keep
+the test suite short): for each controller structure on the DC motor of notebook 05 and on
 the oscillator of Sect. 4.2, and for each objective family (exact t_p M_p e_IAE; sampled
 ISE ITAE t_r t_s u_max; frequency 1/GM -PM M_s), N random designs of the box evaluated
 with ``backend="compiled"`` and ``backend="numpy"``; then the Sect. 4.1 LQR problem with

@@ -8,7 +8,7 @@ The PID problem of Sect. 4.2 (oscillator (23), law (24), box (25), T_ss = 20 s).
   ``backend="numpy"`` on one thread, ``backend="compiled"`` on one and on two threads
   (:func:`scmpaper.control.kernels.set_threads`, the one thread knob of both); best of 3,
   wall and CPU seconds; the ratio compiled / numpy on one thread;
-* agreement of the two backends on the N designs (what tests/test_kernels.py asserts);
+* agreement of the two backends on the N designs (what tests/control/test_kernels.py asserts);
 * the brute force of Sect. 4.2 (1,481,760 centres, ``reproduce.brute_force(pid_oscillator(),
   refine=(7, 7, 7))``) end to end with the default (compiled) backend;
 * baseline: for a few hundred designs, ``control.step_response`` of each closed loop on a
