@@ -56,9 +56,35 @@ def dominates_rows(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.all(A <= B, axis=-1) & np.any(A < B, axis=-1)
 
 
-def _finite_rows(F: Sequence | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _dominates(G: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """(b, n): whether row j of `G` dominates row i of `B`."""
+    le = np.ones((B.shape[0], G.shape[0]), dtype=bool)
+    lt = np.zeros_like(le)
+    for j in range(G.shape[1]):  # one objective at a time: 2-D comparisons are fast
+        le &= G[None, :, j] <= B[:, None, j]
+        lt |= G[None, :, j] < B[:, None, j]
+    return le & lt
+
+
+def _beats_strictly(G: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """(b, n): whether row j of `G` is smaller than row i of `B` in every objective."""
+    lt = np.ones((B.shape[0], G.shape[0]), dtype=bool)
+    for j in range(G.shape[1]):
+        lt &= G[None, :, j] < B[:, None, j]
+    return lt
+
+
+def _unbeaten(F: Sequence | np.ndarray, block: int, beats) -> np.ndarray:
+    """Finite rows of `F` that no finite row beats, comparing `block` rows at a time."""
     F = np.asarray(F, dtype=float)
-    return F, np.all(np.isfinite(F), axis=1)
+    finite = np.all(np.isfinite(F), axis=1)
+    G = F[finite]
+    keep = np.zeros(G.shape[0], dtype=bool)
+    for lo in range(0, G.shape[0], block):
+        keep[lo:lo + block] = ~np.any(beats(G, G[lo:lo + block]), axis=1)
+    out = np.zeros(F.shape[0], dtype=bool)
+    out[finite] = keep
+    return out
 
 
 def brute_nondominated(F: Sequence | np.ndarray, block: int = _BLOCK) -> np.ndarray:
@@ -83,20 +109,7 @@ def brute_nondominated(F: Sequence | np.ndarray, block: int = _BLOCK) -> np.ndar
     >>> brute_nondominated([[1, 1], [1, 1], [0, 2], [1, 2]])
     array([ True,  True,  True, False])
     """
-    F, finite = _finite_rows(F)
-    G = F[finite]
-    keep = np.zeros(G.shape[0], dtype=bool)
-    for lo in range(0, G.shape[0], block):
-        B = G[lo:lo + block]
-        le = np.ones((B.shape[0], G.shape[0]), dtype=bool)
-        lt = np.zeros_like(le)
-        for j in range(G.shape[1]):  # one objective at a time: 2-D comparisons are fast
-            le &= G[None, :, j] <= B[:, None, j]
-            lt |= G[None, :, j] < B[:, None, j]
-        keep[lo:lo + block] = ~np.any(le & lt, axis=1)
-    out = np.zeros(F.shape[0], dtype=bool)
-    out[finite] = keep
-    return out
+    return _unbeaten(F, block, _dominates)
 
 
 def brute_weakly_nondominated(F: Sequence | np.ndarray, block: int = _BLOCK) -> np.ndarray:
@@ -121,18 +134,7 @@ def brute_weakly_nondominated(F: Sequence | np.ndarray, block: int = _BLOCK) -> 
     >>> brute_weakly_nondominated([[0, 2], [1, 2], [1, 3]])
     array([ True,  True, False])
     """
-    F, finite = _finite_rows(F)
-    G = F[finite]
-    keep = np.zeros(G.shape[0], dtype=bool)
-    for lo in range(0, G.shape[0], block):
-        B = G[lo:lo + block]
-        lt = np.ones((B.shape[0], G.shape[0]), dtype=bool)
-        for j in range(G.shape[1]):
-            lt &= G[None, :, j] < B[:, None, j]
-        keep[lo:lo + block] = ~np.any(lt, axis=1)
-    out = np.zeros(F.shape[0], dtype=bool)
-    out[finite] = keep
-    return out
+    return _unbeaten(F, block, _beats_strictly)
 
 
 def sweep_nondominated_2d(F: Sequence | np.ndarray) -> np.ndarray:
