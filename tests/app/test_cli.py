@@ -167,6 +167,7 @@ def out_target(tmp: Path, kind: str) -> Path:
     return tmp / "fresh"
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
 @given(d=mutated_files(), kind=st.sampled_from(OUT_WEIGHTED))
@@ -259,6 +260,7 @@ def test_out_problems_are_reported_before_the_solve_runs(tmp_path, monkeypatch, 
     assert calls == []  # the objectives were never called
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux /proc")
 def test_a_huge_grid_is_refused_at_once_with_little_memory(tmp_path):
     # in a subprocess, so that its peak memory is its own (process_memory: the kernel's VmHWM

@@ -142,6 +142,7 @@ def site_layouts(draw):
         ["none", "earlier build", "stale stamp", "empty cache"]))
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(layout=site_layouts())
 def test_no_file_the_build_did_not_write_is_ever_removed(tmp_path_factory, layout):

@@ -61,6 +61,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", list(CASES))
 def test_blocked_equals_in_memory(case):
     problem, div, refine, options, shape, max_cells = CASES[case]
@@ -81,6 +82,7 @@ def test_blocked_equals_in_memory(case):
         assert info.n_evaluations >= whole.rounds[r].n_evaluations - (r == 0)  # halos cost
 
 
+@pytest.mark.slow
 def test_blocked_equals_in_memory_on_the_pid_problem():
     # Sect. 4.2's problem with a 3 x 3 x 3 refinement (the 7 x 7 x 7 one takes 6 s each way);
     # a budget of about 2,500 cells a block splits both rounds into many blocks.

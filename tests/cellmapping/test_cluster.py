@@ -21,6 +21,9 @@ distributed = pytest.importorskip("distributed")
 cloudpickle = pytest.importorskip("cloudpickle")
 cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests/
 
+# every test shares the module's LocalCluster (10 s to start) and runs blocks on it
+pytestmark = pytest.mark.slow
+
 TRIANGLE = triangle_problem()
 
 

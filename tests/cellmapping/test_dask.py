@@ -9,6 +9,7 @@ from scmpaper.evaluation.testproblems import triangle_problem
 distributed = pytest.importorskip("distributed")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("processes", [False, True])
 def test_dask_executor_gives_the_in_process_result(processes):
     problem = triangle_problem()  # a module-level class: picklable for process workers

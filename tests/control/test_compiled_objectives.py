@@ -152,6 +152,7 @@ def _two_dof(structure, x, N):
     return kp + integral, kp + integral + kd * s, kp
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("structure", ["pid", "pi", "pd", "pidf_t", "pidf_tb", "pidf_tbc"])
 def test_initial_control_of_every_structure(structure):
     # u(0+) = C_r(inf) r with the loop at rest (kp b + kd c / T_f with set-point weights);
@@ -189,6 +190,7 @@ def companion_problem(names, **options):
                        controller="pi", objectives=names, t_final=20.0, **options)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("names", [EXACT, SAMPLED, FREQUENCY], ids=["exact", "sampled",
                                                                      "frequency"])
 def test_hard_time_responses(names):

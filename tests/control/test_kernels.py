@@ -24,6 +24,7 @@ from scmpaper.testing import assert_same_objectives, box_designs
 
 # ------------------------------------------------------------------ the paper's problems
 
+@pytest.mark.slow
 def test_sect42_pid_100k_random_designs():
     p = pid_oscillator()
     X = box_designs(p, 100_000, seed=42)

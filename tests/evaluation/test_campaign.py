@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from scmpaper._progress import ENV
 from scmpaper.evaluation.baseline import run_moea_built
 from scmpaper.evaluation.campaign import Campaign
 from scmpaper.evaluation.testproblems import triangle_problem
+
+pytestmark = pytest.mark.slow  # each test runs evolutionary campaigns (20-60 s)
 
 
 def test_two_batches_give_every_outcome_and_report_each_run_once(tmp_path, monkeypatch):

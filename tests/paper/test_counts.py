@@ -22,6 +22,7 @@ from scmpaper.problems import lqr_foptd, pid_oscillator
 from scmpaper.testing import brute_weakly_nondominated
 
 
+@pytest.mark.slow
 def test_signed_overshoot_is_the_peak_of_a_fine_python_control_response():
     p = pid_oscillator(overshoot="signed")
     rng = np.random.default_rng(3)
@@ -67,6 +68,7 @@ def weak_count_independently(F):
     return int(np.count_nonzero(~beaten))
 
 
+@pytest.mark.slow
 def test_sect42_weak_signed_count_on_the_3x3x3_split():
     signed = pid_oscillator(overshoot="signed")
     tab = counts.tabulate(signed, (3, 3, 3))

@@ -129,6 +129,7 @@ def _python_control_objectives(plant, x, t):
     return np.array([np.trapezoid(np.abs(1 - y), t), max(0.0, y.max() - 1.0)])
 
 
+@pytest.mark.slow
 def test_worst_member_is_the_one_python_control_finds_worst(family):
     p = family_problem(family, BOUNDS, DIVISIONS)
     t = np.linspace(0.0, SECT42["t_final"], 10001)  # python-control steps in Python
@@ -151,6 +152,7 @@ def test_worst_member_is_the_one_python_control_finds_worst(family):
     assert decided >= 10
 
 
+@pytest.mark.slow
 def test_an_unstable_member_makes_the_design_infeasible():
     # the nominal oscillator and one with an unmodelled input delay of 50 ms (CTA states:
     # a closed loop of another size, so the members go in two stacked batches)

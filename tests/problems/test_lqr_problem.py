@@ -127,6 +127,7 @@ def test_fig4_response_matches_python_control(problem):
     np.testing.assert_allclose(problem.response(FIG4).y, _control_response(K), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_random_designs_match_slow_reference(problem):
     rng = np.random.default_rng(41)
     lo, hi = problem.bounds.T
