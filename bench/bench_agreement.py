@@ -23,7 +23,8 @@ import numpy as np
 
 from scmpaper.control.objectives import REGISTRY
 from scmpaper.control.sampled import SAMPLED
-from scmpaper.problems import lqr_foptd, pid_problem
+from scmpaper.paper import lqr_foptd
+from scmpaper.problems import pid_problem
 
 EXACT = ("t_p", "M_p", "e_IAE")
 FREQUENCY = ("gain_margin", "phase_margin", "M_s")

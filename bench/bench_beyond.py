@@ -1,7 +1,7 @@
 """The ladder of notebook 06 at the paper's resolution: SCM and NSGA-II for q = 3 ... 6.
 
 The oscillator of Sect. 4.2 with 3 to 6 controller parameters
-(:func:`scmpaper.problems.oscillator_gains`: the paper's 30 x 18 x 8 for the gains, 6, 6 and
+(:func:`scmpaper.paper.oscillator_gains`: the paper's 30 x 18 x 8 for the gains, 6, 6 and
 4 cells for T_f, b and c), each solved by SCM on its first grid and one refinement by 2 per
 axis, and by NSGA-II at exactly SCM's evaluations (``--seeds`` seeds, population
 budget / 150, at least 100, in ``--workers`` processes; their archives). Each q is scored
@@ -37,8 +37,7 @@ def main(argv: list[str] | None = None) -> None:
     import scmpaper as scm
     from scmpaper.evaluation import cache, campaign
     from scmpaper.evaluation.quality import SCALES
-    from scmpaper.paper import comparison_tables, yardsticks
-    from scmpaper.problems import oscillator_gains
+    from scmpaper.paper import comparison_tables, oscillator_gains, yardsticks
 
     qs = list(range(args.min_q, args.max_q + 1))
     print(f"oscillator ladder at the paper's resolution; load average {os.getloadavg()[0]:.1f}")

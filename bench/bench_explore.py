@@ -50,9 +50,14 @@ import scmpaper
 from scmpaper.app.problem_files import load_spec
 from scmpaper.app.results import save_table
 from scmpaper.evaluation import cache, campaign
-from scmpaper.paper import comparison_tables, yardsticks
+from scmpaper.paper import (
+    comparison_tables,
+    lqr_foptd,
+    oscillator_gains,
+    pid_oscillator,
+    yardsticks,
+)
 from scmpaper.paper.table import Column, Table
-from scmpaper.problems import lqr_foptd, oscillator_gains, pid_oscillator
 
 DC_MOTOR = Path(__file__).resolve().parents[1] / "examples" / "dc_motor.toml"
 LABELS = {"moead": "MOEA/D", "nsga2": "NSGA-II"}  # the slower first

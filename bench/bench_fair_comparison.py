@@ -49,8 +49,7 @@ from scmpaper.app.problem_files import load_spec
 from scmpaper.app.results import save_table
 from scmpaper.cellmapping import hybrid
 from scmpaper.evaluation import cache, campaign
-from scmpaper.paper import comparison_tables, yardsticks
-from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.paper import comparison_tables, lqr_foptd, pid_oscillator, yardsticks
 
 LABELS = {"moead": "MOEA/D", "nsga2": "NSGA-II"}  # the slower first
 DC_MOTOR = Path(__file__).resolve().parents[1] / "examples" / "dc_motor.toml"

@@ -26,8 +26,7 @@ import numpy as np
 
 from scmpaper.control.plants import oscillator
 from scmpaper.paper.printed import SECT42
-from scmpaper.problems import pid_problem
-from scmpaper.problems.family import family_problem, plant_family
+from scmpaper.problems import family_problem, pid_problem, plant_family
 
 
 def best_of(fun, repeat: int = 3) -> tuple[float, np.ndarray]:

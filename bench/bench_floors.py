@@ -37,7 +37,7 @@ from scmpaper.control import lqr_delay_kernel as kd
 from scmpaper.control.continuous import exact_kernel as kx
 from scmpaper.control.continuous import modal_kernel as km
 from scmpaper.evaluation.testproblems import triangle_problem
-from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.paper import lqr_foptd, pid_oscillator
 
 JIT_LOCAL = {k: v for k, v in JIT.items() if k != "cache"}
 

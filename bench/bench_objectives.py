@@ -43,7 +43,8 @@ from scmpaper._backend import set_threads  # noqa: E402
 from scmpaper.app.problem_files import load_spec  # noqa: E402
 from scmpaper.control import kernels  # noqa: E402
 from scmpaper.control.sampled import SAMPLED  # noqa: E402
-from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem  # noqa: E402
+from scmpaper.paper import lqr_foptd, pid_oscillator  # noqa: E402
+from scmpaper.problems import pid_problem  # noqa: E402
 
 DC_MOTOR = Path(__file__).resolve().parents[1] / "examples" / "dc_motor.toml"
 EXACT = ("t_p", "M_p", "e_IAE")

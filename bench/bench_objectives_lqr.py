@@ -28,7 +28,7 @@ import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
 from scmpaper.control import kernels, lqr  # noqa: E402
-from scmpaper.problems import lqr_foptd  # noqa: E402
+from scmpaper.paper import lqr_foptd  # noqa: E402
 
 
 def loop_objectives(problem, X: np.ndarray) -> np.ndarray:

@@ -114,8 +114,7 @@ def main(n: int = 100_000, n_loop: int = 200) -> None:
           f"{rel[:, 0].max():.1e}, e_IAE {rel[:, 2].max():.1e}; max |M_p| difference "
           f"{d[:, 1].max():.1e}")
 
-    from scmpaper.paper import reproduce
-    from scmpaper.problems import pid_oscillator
+    from scmpaper.paper import pid_oscillator, reproduce
 
     t0 = time.perf_counter()
     truth = reproduce.brute_force(pid_oscillator(), refine=(7, 7, 7))

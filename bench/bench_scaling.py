@@ -39,7 +39,7 @@ def worker(problem: str, size: int) -> dict:
 
     from scmpaper.cellmapping import scm
     from scmpaper.evaluation.testproblems import triangle_problem
-    from scmpaper.problems import pid_oscillator
+    from scmpaper.paper import pid_oscillator
 
     if problem == "triangle":
         p = triangle_problem()

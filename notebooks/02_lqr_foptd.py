@@ -37,8 +37,7 @@ from IPython.display import display
 
 from scmpaper.app import results
 from scmpaper.app.warmup import warm_up, warm_up_line
-from scmpaper.paper import counts, printed, reproduce, tables
-from scmpaper.problems import lqr_foptd
+from scmpaper.paper import counts, lqr_foptd, printed, reproduce, tables
 from scmpaper.show import figures, views
 
 # %% [markdown]

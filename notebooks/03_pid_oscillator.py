@@ -45,8 +45,14 @@ from scmpaper.app import results
 from scmpaper.app.warmup import warm_up, warm_up_line
 from scmpaper.cellmapping.pareto import nondominated
 from scmpaper.evaluation import groundtruth
-from scmpaper.paper import counts, fine_structure, printed, reproduce, tables
-from scmpaper.problems import pid_oscillator
+from scmpaper.paper import (
+    counts,
+    fine_structure,
+    pid_oscillator,
+    printed,
+    reproduce,
+    tables,
+)
 from scmpaper.show import figures, lattice_figures, views
 
 # %% [markdown]

@@ -108,8 +108,8 @@ from scmpaper.cellmapping import hybrid
 from scmpaper.evaluation import baseline
 from scmpaper.evaluation.quality import SCALES
 from scmpaper.paper import comparison_tables as tables
+from scmpaper.paper import lqr_foptd, pid_oscillator
 from scmpaper.paper.table import Column, Table
-from scmpaper.problems import lqr_foptd, pid_oscillator
 from scmpaper.show import comparison_figures
 
 DESCENT_BUDGET = 16  # evaluations each kept centre may spend in the descent phase

@@ -40,7 +40,7 @@
 #
 # The set-point weights do not move the closed-loop poles; they shape the response to
 # the reference: $b < 1$ softens the proportional kick, $c > 0$ adds a derivative one.
-# The problems are `scmpaper.problems.oscillator_gains(q)`; their closed loops are
+# The problems are `scmpaper.paper.oscillator_gains(q)`; their closed loops are
 # checked against python-control's block algebra in `tests/test_more_gains.py`, and one
 # of them here.
 
@@ -61,9 +61,13 @@ from scmpaper.cellmapping.memory import round_bytes
 from scmpaper.control.continuous import step_response
 from scmpaper.evaluation import campaign, dimension
 from scmpaper.evaluation.quality import SCALES
-from scmpaper.paper import comparison_tables, explore_tables, yardsticks
+from scmpaper.paper import (
+    comparison_tables,
+    explore_tables,
+    oscillator_gains,
+    yardsticks,
+)
 from scmpaper.paper.table import Column, Table
-from scmpaper.problems import oscillator_gains
 from scmpaper.show import ladder_figures
 
 Q = (3, 4, 5, 6)

@@ -4,7 +4,10 @@ A reproducible companion to Hernández, Naranjani, Sardahi, Liang, Schütze and 
 "Simple cell mapping method for multi-objective optimal feedback control design",
 Int. J. Dynam. Control 1:231-238 (2013), and a tool to use its method on your own plant.
 
-The package in layers, bottom to top (each imports only from layers below it)::
+The package in layers, bottom to top (each imports only from layers below it; the two
+halves, problems and evaluation, show and paper are siblings that do not import each
+other; the bottom modules ``_backend``, ``_checks``, ``_files`` and ``_progress`` serve
+every layer)::
 
     cellmapping/   the method: grid and cells, cell maps, Hsu's unravelling,
                    Fliege-Svaiter directions, the non-dominance filter, solve(),
@@ -17,7 +20,8 @@ The package in layers, bottom to top (each imports only from layers below it)::
     evaluation/    indicators, ground truth, reference fronts, evolutionary baselines,
                    analytic test problems, decision support (knee point, constraints)
     show/          figures named after the paper's, linked views, parallel coordinates
-    paper/         the paper's printed numbers, the reproduction runs and tables
+    paper/         the paper's printed numbers and its problems built from them
+                   (lqr_foptd, pid_oscillator), the reproduction runs and tables
     app/           the command line, problem files, results on disk, the book
 
 The two halves at the bottom do not know each other; ``problems`` is where they meet.
@@ -44,9 +48,9 @@ _EXPORTS = {
     "CellGrid": "cellmapping", "SCMResult": "cellmapping", "nondominated": "cellmapping",
     "solve": "cellmapping", "solve_blocked": "cellmapping", "polish": "cellmapping",
     "scm_descent": "cellmapping", "explore": "cellmapping",
-    # the join: problems of the paper and of your own plant
+    # the join: problems of your own plant, and the paper's
     "LQRDelayProblem": "problems", "PIDProblem": "problems", "Problem": "problems",
-    "lqr_foptd": "problems", "pid_oscillator": "problems", "pid_problem": "problems",
+    "pid_problem": "problems", "lqr_foptd": "paper", "pid_oscillator": "paper",
     # choosing a design
     "closest_to_ideal": "evaluation.decision", "constraint_mask": "evaluation.decision",
     "knee_point": "evaluation.decision",

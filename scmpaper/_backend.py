@@ -26,8 +26,10 @@ This is a bottom module: it imports no layer of the package (and not numba itsel
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Hashable
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 import numpy as np
 
@@ -162,3 +164,30 @@ def run_blocks(fun: Callable[[slice], None], n: int, block: int = BLOCK) -> None
         return
     with ThreadPoolExecutor(workers) as pool:
         list(pool.map(fun, blocks))
+
+
+_local = threading.local()
+
+
+def scratch(key: Hashable, make: Callable[[], Any]) -> Any:
+    """The buffers `key` of the calling thread: ``make()`` on the first call, kept after.
+
+    Parameters
+    ----------
+    key : hashable
+        What the buffers are for (a kernel and its sizes).
+    make : callable
+        Allocates them.
+
+    Returns
+    -------
+    object
+        What `make` returned on this thread's first call with `key`.
+    """
+    cache = getattr(_local, "buffers", None)
+    if cache is None:
+        cache = _local.buffers = {}
+    found = cache.get(key)
+    if found is None:
+        found = cache[key] = make()
+    return found

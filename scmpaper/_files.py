@@ -274,5 +274,34 @@ def write_result(path: str | os.PathLike, data: bytes | str, result: object = No
     raise NotWritten(path, reason, None, result)
 
 
+def sync_tree(src: Path, dest: Path) -> int:
+    """Copy the files of `src` into `dest` that are missing there or differ in size or time.
+
+    Parameters
+    ----------
+    src : Path
+        Folder (or file) to copy.
+    dest : Path
+        Where it goes.
+
+    Returns
+    -------
+    int
+        Number of files copied.
+    """
+    pairs = ([(src, dest)] if src.is_file() else
+             [(p, dest / p.relative_to(src)) for p in src.rglob("*") if p.is_file()])
+    copied = 0
+    for a, b in pairs:
+        sa = a.stat()
+        if b.exists() and (b.stat().st_size, int(b.stat().st_mtime)) == (sa.st_size,
+                                                                          int(sa.st_mtime)):
+            continue
+        atomic_copy(a, b)
+        os.utime(b, (sa.st_atime, sa.st_mtime))
+        copied += 1
+    return copied
+
+
 __all__ = ["PROBE_BYTES", "NotWritten", "atomic_copy", "atomic_write", "check_writable",
-           "fallback_path", "write_result"]
+           "fallback_path", "sync_tree", "write_result"]

@@ -1,40 +1,62 @@
 """The layers of the package and the rule between them, read off the import statements.
 
-Bottom to top: the method (``cellmapping``) and the control half (``control``) side by side,
-``problems`` where they meet, then ``evaluation``, ``show``, ``paper`` and ``app``. A module
-imports only from its own layer or below; the two halves do not import each other; nothing
-below ``show`` imports a plotting library. The paper's printed numbers
-(``scmpaper.paper.printed``, data with no imports) are readable from every layer: the
-problem builders take the paper's boxes and grids from there.
+The layers form a DAG, not a ladder (siblings on one floor do not import each other)::
+
+    app                          everything below
+    paper  |  show               problems, evaluation, the two halves
+    problems  |  evaluation      the two halves
+    control  |  cellmapping      nothing of each other
+    bottom: _backend, _checks, _files, _progress   no layer
+
+Rules checked on every import statement of every module (lazy imports inside functions
+included): a module imports only its own layer, the layers :data:`ALLOWED` for it, and
+the bottom modules; the bottom modules import no layer; nothing below ``show`` and
+``paper`` imports a plotting library; no module below ``app`` builds imports from strings
+(``importlib``, ``__import__``), which would hide an edge from this test (the package
+face imports its names lazily, and ``app`` may import every layer, so its API page
+imports what it documents by name without hiding a forbidden edge); and the module graph
+has no cycle. The paper's printed numbers (:mod:`scmpaper.paper.printed`) are data with
+no imports, read by the paper's layer alone: the layers below it know nothing of the
+paper. The rules are one function, :func:`violations`, run
+on the package and on probes that break each rule once.
 """
 
 from __future__ import annotations
 
 import ast
+from collections.abc import Mapping
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scmpaper"
-LAYERS = {"cellmapping": 0, "control": 0, "problems": 1, "evaluation": 2, "show": 3,
-          "paper": 4, "app": 5}
-SHARED = {"scmpaper._backend", "scmpaper._checks", "scmpaper._files", "scmpaper._progress",
-          "scmpaper.paper.printed",
-          "scmpaper"}
+BOTTOM = {"_backend", "_checks", "_files", "_progress"}
+#: Which layers each layer may import (besides its own and the bottom modules).
+ALLOWED = {
+    "cellmapping": set(),
+    "control": set(),
+    "problems": {"cellmapping", "control"},
+    "evaluation": {"cellmapping", "control"},
+    "show": {"cellmapping", "control", "problems", "evaluation"},
+    "paper": {"cellmapping", "control", "problems", "evaluation"},
+    "app": {"cellmapping", "control", "problems", "evaluation", "show", "paper"},
+}
 PLOTTING = ("matplotlib", "plotly", "ipywidgets")
+NO_PLOTTING = BOTTOM | {"cellmapping", "control", "problems", "evaluation"}
+FACE = "scmpaper"
 
 
-def _module_name(path: Path) -> str:
-    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+def module_name(path: Path, root: Path = PACKAGE) -> str:
+    """Dotted name of a file of the package."""
+    parts = path.relative_to(root.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def _imports(path: Path) -> list[str]:
-    """Absolute names of everything `path` imports, lazy imports inside functions included."""
-    name = _module_name(path)
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+def imports(name: str, source: str, is_package: bool, modules: set[str]) -> list[str]:
+    """Absolute names a module imports; ``from x import y`` gives ``x.y`` when that is a module."""
+    package = name if is_package else name.rpartition(".")[0]
     out = []
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
             out += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -44,45 +66,146 @@ def _imports(path: Path) -> list[str]:
                 mod = ".".join(base + ([node.module] if node.module else []))
             else:
                 mod = node.module or ""
-            out.append(mod)
-            out += [f"{mod}.{a.name}" for a in node.names]  # submodules imported by name
+            subs = [f"{mod}.{a.name}" for a in node.names
+                    if f"{mod}.{a.name}" in modules or mod == FACE]
+            out += subs or [mod]
     return out
 
 
-MODULES = sorted(p for p in PACKAGE.rglob("*.py") if p != PACKAGE / "__init__.py")
+def dynamic_imports(source: str) -> list[str]:
+    """Calls that import from a string: ``importlib.*``, ``__import__``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import | ast.ImportFrom):
+            names = [a.name for a in node.names] + [getattr(node, "module", None) or ""]
+            found += [n for n in names if n.split(".")[0] == "importlib"]
+        elif isinstance(node, ast.Name) and node.id == "__import__":
+            found.append("__import__")
+    return found
 
 
-def _layer(module: str) -> str | None:
+def layer(module: str) -> str | None:
+    """The layer (or bottom module) a name of the package belongs to; None for the face."""
     parts = module.split(".")
-    return parts[1] if len(parts) > 1 and parts[1] in LAYERS else None
+    return parts[1] if len(parts) > 1 and parts[1] in ALLOWED.keys() | BOTTOM else None
 
 
-@pytest.mark.parametrize("path", MODULES, ids=[_module_name(p) for p in MODULES])
-def test_imports_respect_the_layers(path):
-    me = _module_name(path)
-    mine = _layer(me)
-    for target in _imports(path):
-        if not target.startswith("scmpaper"):
-            if mine is not None and LAYERS[mine] < LAYERS["show"]:
-                assert not target.startswith(PLOTTING), f"{me} (below show) imports {target}"
-            continue
-        if target in SHARED or any(target.startswith(s + ".") for s in SHARED - {"scmpaper"}):
-            continue
-        theirs = _layer(target)
-        if theirs is None or mine is None:
-            continue
-        assert LAYERS[theirs] <= LAYERS[mine], f"{me} imports upward: {target}"
-        halves = {mine, theirs}
-        assert halves != {"cellmapping", "control"}, f"{me} crosses the halves: {target}"
+def cycles(graph: Mapping[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def violations(sources: Mapping[str, tuple[str, bool]]) -> list[str]:
+    """Every broken rule, one line each, for modules given as ``name: (source, is_package)``."""
+    names = set(sources)
+    graph: dict[str, set[str]] = {}
+    found = []
+    for me, (source, is_package) in sorted(sources.items()):
+        mine = layer(me)
+        targets = imports(me, source, is_package, names)
+        graph[me] = {t for t in targets if t in names and t != me}
+        if me != FACE and mine != "app":
+            found += [f"{me} imports from a string ({d})" for d in dynamic_imports(source)]
+        for target in targets:
+            if mine in NO_PLOTTING and target.split(".")[0] in PLOTTING:
+                found.append(f"{me} (below show) imports {target}")
+            if not target.startswith(FACE) or mine is None:
+                continue
+            theirs = layer(target)
+            if theirs is None:  # the face: only its version string
+                if target not in (FACE, f"{FACE}.__version__"):
+                    found.append(f"{me} imports the package face: {target}")
+                continue
+            if mine in BOTTOM and theirs not in BOTTOM:
+                found.append(f"{me} (bottom) imports a layer: {target}")
+            elif mine not in BOTTOM and theirs not in BOTTOM | {mine} | ALLOWED[mine]:
+                found.append(f"{me} ({mine}) may not import {theirs}: {target}")
+    found += [f"import cycle: {' -> '.join(c)}" for c in cycles(graph)]
+    return found
+
+
+def package_sources() -> dict[str, tuple[str, bool]]:
+    """Every module of the package: its dotted name, source and whether it is a package."""
+    return {module_name(p): (p.read_text(), p.name == "__init__.py")
+            for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def test_the_package_keeps_the_rules():
+    assert violations(package_sources()) == []
+
+
+def test_every_folder_is_a_layer_and_every_loose_module_a_bottom_module():
+    folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and not p.name.startswith("_")}
+    assert folders == set(ALLOWED), folders
+    loose = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__"}
+    assert loose == BOTTOM, loose
+
+
+# ---------------------------------------------------------------- the rules catch probes
+
+def _probe(**modules: str) -> list[str]:
+    sources = {"scmpaper": ("", True), "scmpaper.control": ("", True),
+               "scmpaper.cellmapping": ("", True), "scmpaper.problems": ("", True),
+               "scmpaper.show": ("", True), "scmpaper.app": ("", True),
+               "scmpaper._checks": ("", False)}
+    sources.update({name.replace("__", "."): (src, False) for name, src in modules.items()})
+    return violations(sources)
+
+
+@pytest.mark.parametrize("modules, expected", [
+    ({"scmpaper__control__x": "from ..problems import base"}, "may not import problems"),
+    ({"scmpaper__problems__x": "from ..show import views"}, "may not import show"),
+    ({"scmpaper__cellmapping__x": "from ..control import plants"}, "may not import control"),
+    ({"scmpaper__show__x": "from ..paper import printed"}, "may not import paper"),
+    ({"scmpaper___checks": "import plotly"}, "below show"),
+    ({"scmpaper___checks": "from .problems import base"}, "(bottom) imports a layer"),
+    ({"scmpaper__problems__x": "import matplotlib.pyplot as plt"}, "below show"),
+    ({"scmpaper__control__x": "import importlib\nimportlib.import_module('x')"},
+     "imports from a string"),
+    ({"scmpaper__control__x": "m = __import__('scmpaper.problems')"}, "imports from a string"),
+    ({"scmpaper__show__x": "from importlib import import_module"}, "imports from a string"),
+    ({"scmpaper__problems__x": "from ..paper import printed"}, "may not import paper"),
+    ({"scmpaper__app__a": "from . import b", "scmpaper__app__b": "from . import a"},
+     "import cycle"),
+    ({"scmpaper__control__x": "from .. import solve"}, "imports the package face"),
+])
+def test_each_rule_catches_its_probe(modules, expected):
+    found = _probe(**modules)
+    assert any(expected in line for line in found), found
+
+
+def test_a_clean_probe_passes():
+    assert _probe(scmpaper__problems__x="from ..control import plants\nfrom .. import "
+                  "__version__\nimport numpy",
+                  scmpaper__app__x="import importlib\nimportlib.import_module('x')") == []
 
 
 def test_printed_numbers_are_data_only():
     tree = ast.parse((PACKAGE / "paper" / "printed.py").read_text())
     assert not [n for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)]
-
-
-def test_ls_shows_the_layers():
-    folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and not p.name.startswith("_")}
-    assert folders == set(LAYERS), folders
-    loose = {p.name for p in PACKAGE.glob("*.py")}
-    assert loose == {"__init__.py", "_backend.py", "_checks.py", "_files.py", "_progress.py"}, loose

@@ -18,7 +18,7 @@ from scmpaper.cellmapping.grid import CellGrid, as_rounds
 from scmpaper.cellmapping.memory import MemoryBudgetError, block_bytes
 from scmpaper.cellmapping.scm import solve
 from scmpaper.evaluation.testproblems import AnchorProblem, FonsecaFleming, triangle_problem
-from scmpaper.problems import pid_oscillator
+from scmpaper.paper import pid_oscillator
 
 TRIANGLE = triangle_problem()
 ANCHORS5 = AnchorProblem([[0.2, 0.2, 0.2, 0.2, 0.2], [0.8, 0.2, 0.5, 0.5, 0.3],

@@ -25,7 +25,8 @@ from scmpaper.control import controllers_kernel, polyroots
 from scmpaper.control.controllers import STRUCTURES
 from scmpaper.control.objectives import REGISTRY
 from scmpaper.control.sampled import SAMPLED
-from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem
+from scmpaper.paper import lqr_foptd, pid_oscillator
+from scmpaper.problems import pid_problem
 
 RTOL = 1e-9
 EXACT = ("t_p", "M_p", "e_IAE")

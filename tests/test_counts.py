@@ -18,8 +18,7 @@ from conftest import brute_weakly_nondominated
 
 from scmpaper.cellmapping.grid import CellGrid
 from scmpaper.cellmapping.scm import solve
-from scmpaper.paper import counts
-from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.paper import counts, lqr_foptd, pid_oscillator
 
 
 def test_signed_overshoot_is_the_peak_of_a_fine_python_control_response():

@@ -23,8 +23,8 @@ from hypothesis import strategies as st
 from test_cli import VALID, run_cli, to_toml
 
 from scmpaper import _files
-from scmpaper.app import book
-from scmpaper.app.sphinx_ext import BuildReport
+from scmpaper.app import book, execution_cache
+from scmpaper.app.build_report import BuildReport
 
 SETTINGS = settings(max_examples=40, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -160,14 +160,14 @@ def test_no_file_the_build_did_not_write_is_ever_removed(tmp_path_factory, layou
                             progress=lambda s: None)
         if build_state == "stale stamp":
             build.mkdir(exist_ok=True)
-            (build / book.STAMP).write_text("0" * 64 + "\n")
-            (build / book.CACHE).mkdir()
-            (build / book.CACHE / "keep").write_text("cache")
+            (build / execution_cache.STAMP).write_text("0" * 64 + "\n")
+            (build / execution_cache.CACHE).mkdir()
+            (build / execution_cache.CACHE / "keep").write_text("cache")
         if build_state == "empty cache":
             from jupyter_cache import get_cache
 
-            get_cache(build / book.CACHE).list_cache_records()
-            (build / book.STAMP).write_text(book.package_fingerprint() + "\n")
+            get_cache(build / execution_cache.CACHE).list_cache_records()
+            (build / execution_cache.STAMP).write_text(execution_cache.package_fingerprint() + "\n")
         if kind != "absent":
             out.mkdir(exist_ok=True)
         for name in user_files if "user" in kind else []:
@@ -195,7 +195,7 @@ def test_no_file_the_build_did_not_write_is_ever_removed(tmp_path_factory, layou
     if not ok:
         assert after == before  # a refusal changes nothing
     if build_state == "empty cache":
-        assert f"build/{book.CACHE}/global.db" in after  # the cache survives the build
+        assert f"build/{execution_cache.CACHE}/global.db" in after  # the cache survives the build
 
 
 # ------------------------------------------------------------- results replaced by results
@@ -326,7 +326,7 @@ def test_a_second_render_on_the_same_build_folder_is_refused(fake_book, tmp_path
     """A second render deleted the first's live cache (readonly database, then a crash)."""
     build = tmp_path / "b"
     build.mkdir()
-    cache = build / book.CACHE
+    cache = build / execution_cache.CACHE
     cache.mkdir()
     (cache / "live").write_text("the first render's")
     with book.build_lock(build):
@@ -342,9 +342,10 @@ def test_the_stamp_is_written_before_execution(fake_book, tmp_path, monkeypatch)
     build = tmp_path / "b"
 
     def interrupted(source, build, **kw):
-        assert (build / book.STAMP).read_text().strip() == book.package_fingerprint()
-        (build / book.CACHE).mkdir()
-        (build / book.CACHE / "one finished notebook").write_text("kept")
+        stamp = (build / execution_cache.STAMP).read_text().strip()
+        assert stamp == execution_cache.package_fingerprint()
+        (build / execution_cache.CACHE).mkdir()
+        (build / execution_cache.CACHE / "one finished notebook").write_text("kept")
         raise KeyboardInterrupt
 
     monkeypatch.setattr(book, "run_sphinx", interrupted)
@@ -354,7 +355,7 @@ def test_the_stamp_is_written_before_execution(fake_book, tmp_path, monkeypatch)
     monkeypatch.setattr(book, "run_sphinx", fake_sphinx())
     book.build_book(fake_book, tmp_path / "site", build, progress=lines.append)
     assert not any("package changed" in line for line in lines), lines
-    assert (build / book.CACHE / "one finished notebook").exists()
+    assert (build / execution_cache.CACHE / "one finished notebook").exists()
 
 
 # ------------------------------------------------------------------------- the disk fills

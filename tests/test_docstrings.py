@@ -110,9 +110,9 @@ def test_doctests(module):
 
 def test_main_functions_have_examples():
     """The functions a user meets first show how they are called."""
-    from scmpaper import problems
+    from scmpaper import paper, problems
     from scmpaper.cellmapping import pareto, scm
 
     for fn in (scm.solve, pareto.nondominated, pareto.dominates, problems.pid_problem,
-               problems.pid_oscillator, problems.lqr_foptd):
+               paper.pid_oscillator, paper.lqr_foptd):
         assert ">>>" in (fn.__doc__ or ""), f"{fn.__qualname__} has no Examples section"

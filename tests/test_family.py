@@ -9,8 +9,7 @@ import pytest
 import scmpaper as scm
 from scmpaper.control.plants import oscillator
 from scmpaper.paper.printed import SECT42
-from scmpaper.problems import family as fam_mod
-from scmpaper.problems.family import FamilyProblem, family_problem, plant_family
+from scmpaper.problems import FamilyProblem, builders, family_problem, plant_family
 
 BOUNDS, DIVISIONS = SECT42["bounds"], SECT42["divisions"]
 
@@ -203,8 +202,8 @@ def test_mean_and_quantile_aggregates(family):
 ])
 def test_a_bad_member_is_refused_before_any_evaluation(monkeypatch, bad, match):
     built = []
-    real = fam_mod.pid_problem
-    monkeypatch.setattr(fam_mod, "pid_problem", lambda *a, **k: built.append(1) or real(*a, **k))
+    real = builders.pid_problem
+    monkeypatch.setattr(builders, "pid_problem", lambda *a, **k: built.append(1) or real(*a, **k))
     with pytest.raises(ValueError, match=match):
         scm.pid_problem(plants=[oscillator(), oscillator(2.0), bad], bounds=BOUNDS,
                         divisions=DIVISIONS)

@@ -13,7 +13,7 @@ from scmpaper.control.continuous import step_response
 from scmpaper.control.plants import oscillator
 from scmpaper.evaluation.placement import place
 from scmpaper.paper.printed import SECT42
-from scmpaper.problems.family import family_problem
+from scmpaper.problems import family_problem
 from scmpaper.show.group_views import family_view, rules_view
 
 

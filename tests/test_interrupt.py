@@ -141,7 +141,7 @@ def test_sigint_during_render_stops_at_once_and_keeps_the_cache(tmp_path):
     """One SIGINT marked the running notebook FAILED and went on with the next."""
     from test_render import small_book
 
-    from scmpaper.app import book
+    from scmpaper.app import execution_cache
 
     src = small_book(tmp_path)
     site, build = tmp_path / "site", tmp_path / "build"
@@ -160,8 +160,9 @@ def test_sigint_during_render_stops_at_once_and_keeps_the_cache(tmp_path):
     assert "1 notebook(s) kept in the cache" in err, err
     assert "FAILED" not in "".join(lines) + rest  # stopped, not marked failed and gone on
     _assert_ended(started)
-    assert (build / book.STAMP).read_text().strip() == book.package_fingerprint()
-    sums = json.loads((build / book.CHECKSUMS).read_text())["notebooks"]
+    stamp = (build / execution_cache.STAMP).read_text().strip()
+    assert stamp == execution_cache.package_fingerprint()
+    sums = json.loads((build / execution_cache.CHECKSUMS).read_text())["notebooks"]
     assert len(sums) == 1  # the finished notebook, ready for the next build
     _no_partial_files(build)
     assert not site.exists() or not list(site.rglob("*.html"))  # no half-synced site

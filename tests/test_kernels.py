@@ -19,7 +19,7 @@ from scmpaper.control.controllers import pid_closed_loop
 from scmpaper.control.objectives import REGISTRY
 from scmpaper.control.plants import oscillator
 from scmpaper.evaluation.testproblems import triangle_problem
-from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.paper import lqr_foptd, pid_oscillator
 
 
 def assert_same_objectives(F_numpy, F_compiled, names=("t_p", "M_p", "e_IAE")):

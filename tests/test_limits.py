@@ -14,7 +14,8 @@ from scmpaper.cellmapping.scm import solve
 from scmpaper.control.continuous import modal
 from scmpaper.evaluation.groundtruth import brute_force
 from scmpaper.evaluation.testproblems import segment_problem
-from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem
+from scmpaper.paper import lqr_foptd, pid_oscillator
+from scmpaper.problems import pid_problem
 from scmpaper.show.views import copy_plotlyjs
 
 BOX = [[0.0, 1.0], [0.0, 1.0]]

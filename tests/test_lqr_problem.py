@@ -16,7 +16,7 @@ import pytest
 import scipy.linalg
 import scipy.signal
 
-from scmpaper.problems import lqr_foptd
+from scmpaper.paper import lqr_foptd
 
 DT, N, N_STEPS = 0.05, 10, 100
 FIG4 = np.array([3.10, 495.0, 0.012])

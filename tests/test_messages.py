@@ -21,7 +21,7 @@ from disks import tmpfs, unmount  # noqa: F401 - unmount: a fixture
 from test_cli import VALID, run_cli, to_toml
 from test_data_loss import make_fake_book, render
 
-from scmpaper.app import book
+from scmpaper.app import book, execution_cache
 from scmpaper.app.problem_files import load_spec, spec_from_dict
 from scmpaper.app.results import load_table, save_table
 from scmpaper.cellmapping.memory import MemoryBudgetError, check_memory
@@ -150,16 +150,16 @@ def _cache_with_records(build: Path) -> Path:
     from jupyter_cache import get_cache
     from jupyter_cache.cache.main import CacheBundleIn
 
-    cache = get_cache(build / book.CACHE)
+    cache = get_cache(build / execution_cache.CACHE)
     for name, value in (("nb", 1), ("other", 2)):
         nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
             f"print({value})", execution_count=1,
             outputs=[nbformat.v4.new_output("stream", text=f"{value}\n")])])
         cache.cache_notebook_bundle(CacheBundleIn(nb, str(build / f"{name}.ipynb")),
                                     check_validity=False)
-    (build / book.STAMP).write_text(book.package_fingerprint() + "\n")
-    book.record_checksums(build / book.CACHE)
-    return build / book.CACHE
+    (build / execution_cache.STAMP).write_text(execution_cache.package_fingerprint() + "\n")
+    execution_cache.record_checksums(build / execution_cache.CACHE)
+    return build / execution_cache.CACHE
 
 
 @pytest.mark.parametrize("damage", ["global.db empty", "global.db garbage", "executed/ deleted",

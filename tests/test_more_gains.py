@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from scmpaper.control.controllers import STRUCTURES
-from scmpaper.problems import dc_motor_gains, oscillator_gains, pid_oscillator, pid_problem
+from scmpaper.paper import oscillator_gains, pid_oscillator
+from scmpaper.problems import dc_motor_gains, pid_problem
 from scmpaper.problems.more_gains import LADDER
 
 s = control.tf("s")

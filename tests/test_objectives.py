@@ -15,7 +15,8 @@ import pytest
 from scipy.integrate import quad
 
 from scmpaper.control import objectives as O
-from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem
+from scmpaper.paper import lqr_foptd, pid_oscillator
+from scmpaper.problems import pid_problem
 
 ALL = tuple(O.REGISTRY)
 MOTOR = control.tf([0.01], [0.005, 0.06, 0.1001])

@@ -73,7 +73,7 @@ def test_problems_pickle_for_process_pools():
     """A problem goes to a process pool or a Dask worker and evaluates the same there."""
     import pickle
 
-    from scmpaper.problems import lqr_foptd, pid_oscillator
+    from scmpaper.paper import lqr_foptd, pid_oscillator
 
     X = np.array([[40.0, 2.8796, 1.9792], [20.0, 10.0, 1.5]])
     for problem, x in ((pid_oscillator(), X), (lqr_foptd(), [[2.0, 300.0, 0.012]])):

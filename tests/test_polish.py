@@ -12,7 +12,7 @@ from scmpaper.cellmapping.hybrid import scm_descent
 from scmpaper.cellmapping.polish import STOPS, polish
 from scmpaper.cellmapping.scm import solve
 from scmpaper.evaluation.testproblems import segment_problem, triangle_problem
-from scmpaper.problems import pid_oscillator
+from scmpaper.paper import pid_oscillator
 
 
 class Counting:

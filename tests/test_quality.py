@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from scmpaper.evaluation import indicators
 from scmpaper.evaluation.normalisation import Region
 from scmpaper.evaluation.quality import ReferenceFront, Yardstick, median_iqr, thin
-from scmpaper.problems import pid_oscillator, pid_problem
+from scmpaper.paper import pid_oscillator
+from scmpaper.problems import pid_problem
 
 
 def _front(n, rng):

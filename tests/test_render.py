@@ -2,7 +2,7 @@
 
 The small book uses the repository's own ``book/conf.py`` with two demo notebooks
 (``tests/data/demo_*.py``), so each build takes seconds. The cache checks read the build's
-report (:class:`scmpaper.app.sphinx_ext.BuildReport`: per notebook read, executed or taken
+report (:class:`scmpaper.app.build_report.BuildReport`: per notebook read, executed or taken
 from jupyter-cache), never timings.
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from scmpaper.app import book, cli
+from scmpaper.app import book, cli, execution_cache
 from scmpaper.app.notebooks import THUMB_WIDTH, notebook_summary
 
 DATA = Path(__file__).parent / "data"
@@ -152,7 +152,7 @@ def test_a_changed_package_executes_every_notebook_again(built):
     report = book.build_book(src, site, build, progress=lines.append)
     assert sorted(report.executed) == sorted(NOTEBOOKS)
     assert any("package changed" in line for line in lines)
-    assert (build / "package.sha256").read_text().strip() == book.package_fingerprint()
+    assert (build / "package.sha256").read_text().strip() == execution_cache.package_fingerprint()
     (build / "package.sha256").unlink()  # a cache without a stamp is as stale
     assert sorted(book.build_book(src, site, build, progress=lines.append).executed) == \
         sorted(NOTEBOOKS)

@@ -125,7 +125,7 @@ def test_saved_results_are_current(sect41, sect42):
 
 def test_the_runs_solve_the_problem_they_are_given():
     """A reader's edit of the plant reaches the paper's runs: nothing rebuilds a default."""
-    from scmpaper.problems import lqr_foptd, pid_oscillator
+    from scmpaper.paper import lqr_foptd, pid_oscillator
 
     edited = pid_oscillator(zeta=0.02)
     run = reproduce.sect42(edited, refine=())

@@ -6,7 +6,7 @@ import numpy as np
 
 from scmpaper.evaluation.samples import face_lattice, front_faces, scale_quotient, sobol_sample
 from scmpaper.evaluation.testproblems import segment_problem
-from scmpaper.problems import lqr_foptd
+from scmpaper.paper import lqr_foptd
 
 
 def test_the_sample_goes_near_the_faces_it_is_told():

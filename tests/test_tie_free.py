@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from scmpaper.control.peak_time import interpolated_peak_time, sampled_peak_time
-from scmpaper.problems import QuotientProblem, lqr_foptd, pid_oscillator, tie_free
+from scmpaper.paper import lqr_foptd, pid_oscillator
+from scmpaper.problems import QuotientProblem, tie_free
 
 
 def _designs(problem, n, seed=0):

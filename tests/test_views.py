@@ -230,7 +230,7 @@ def test_auto_mode_follows_the_render_switch(monkeypatch):
 
 def test_pid_oscillator_view_shows_the_paper_design():
     """Sect. 4.2's problem: the Fig. 8 design's drawn peak is its t_p (0.1555 s) within a sample."""
-    from scmpaper.problems import pid_oscillator
+    from scmpaper.paper import pid_oscillator
 
     problem = pid_oscillator()
     X = np.array([[40.0, 2.8796, 1.9792], [20.0, 10.0, 1.5], [30.0, 5.0, 1.2]])
@@ -247,7 +247,7 @@ def test_pid_oscillator_view_shows_the_paper_design():
 
 
 def test_time_window_of_the_response_plot():
-    from scmpaper.problems import pid_oscillator
+    from scmpaper.paper import pid_oscillator
 
     problem = pid_oscillator()
     X = np.array([[40.0, 2.8796, 1.9792], [49.0, 20.0, 1.9]])
@@ -348,7 +348,7 @@ def test_a_standalone_page_loads_plotlyjs_from_beside_it(problem, designs, tmp_p
 
 
 def test_a_digital_loop_is_drawn_as_stairs_a_continuous_one_as_lines(problem, designs):
-    from scmpaper.problems import lqr_foptd
+    from scmpaper.paper import lqr_foptd
 
     digital = lqr_foptd()
     W = np.array([[3.0, 495.0, 0.012], [2.0, 300.0, 0.05], [1.5, 100.0, 0.1]])

@@ -14,18 +14,18 @@ The build folder (default ``build/book/``, git-ignored) keeps what makes a rebui
   again, so a rebuild with nothing changed executes nothing and reads nothing;
 * ``html/`` and ``jupyter_execute/`` -- Sphinx's and MyST-NB's output;
 * ``package.sha256`` -- a fingerprint of the installed package and ``data/``
-  (:func:`package_fingerprint`), written before any execution. The cache knows only the
-  notebooks' code, but their outputs also depend on the package, so when the fingerprint
-  changes the cache is emptied and every notebook executed again; an interrupted build
-  leaves the stamp of the package its cache entries were made with, so the next build
-  resumes it;
+  (:func:`scmpaper.app.execution_cache.package_fingerprint`), written before any
+  execution. The cache knows only the notebooks' code, but their outputs also depend on
+  the package, so when the fingerprint changes the cache is emptied and every notebook
+  executed again; an interrupted build leaves the stamp of the package its cache entries
+  were made with, so the next build resumes it;
 * ``cache-checksums.json`` -- the SHA-256 of every executed notebook in the cache, written
   as each is executed: before a build, a cached notebook that is missing or differs is
   executed again (one line names it), and a cache whose database cannot be read is rebuilt
-  (:func:`verify_cache`);
+  (:func:`scmpaper.app.execution_cache.verify_cache`);
 * ``render.lock`` -- held by the one ``render`` using the folder, with its PID
   (:func:`build_lock`); a second one is refused;
-* ``report.json`` -- the last build's :class:`BuildReport`.
+* ``report.json`` -- the last build's :class:`scmpaper.app.build_report.BuildReport`.
 
 The site folder (default ``site/``) receives the HTML file by file, each written whole
 (:func:`scmpaper._files.atomic_copy`). Its manifest (:data:`MANIFEST`) lists the files the
@@ -38,162 +38,20 @@ finished (:mod:`scmpaper.app.interrupt`).
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import os
 import re
-import shutil
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .._files import atomic_copy, atomic_write
+from .._files import atomic_write, sync_tree
+from .build_report import BuildReport
+from .execution_cache import CACHE, record_checksums, verify_cache
 
 ROOT = Path(__file__).resolve().parents[2]
 BOOK = ROOT / "book"
-CACHE = ".jupyter_cache"
-
-
-@dataclass
-class NotebookRun:
-    """What the build did with one notebook.
-
-    Attributes
-    ----------
-    docname : str
-        Sphinx document name, e.g. ``"notebooks/03_pid_oscillator"``.
-    status : str
-        ``"executed"`` (run in this build), ``"cached"`` (outputs from jupyter-cache) or
-        ``"failed"`` (executed in this build, with an error; the page shows the partial
-        notebook).
-    seconds : float
-        Execution time: of this build's run, or of the run the cache recorded.
-    error : str or None
-        Exception name of a failed execution.
-    """
-
-    docname: str
-    status: str
-    seconds: float
-    error: str | None = None
-
-    @property
-    def name(self) -> str:
-        """The notebook's file stem, e.g. ``"03_pid_oscillator"``."""
-        return self.docname.rpartition("/")[2]
-
-
-@dataclass
-class BuildReport:
-    """The notebooks one build read, in reading order, and how long the build took.
-
-    Attributes
-    ----------
-    notebooks : list of NotebookRun
-        Every notebook (re)read in this build; a notebook Sphinx did not read (its page
-        was up to date) is not listed.
-    seconds : float
-        Wall time from the start of reading to the end of the build.
-    warnings : list of str
-        Sphinx's warnings of this build (filled in by :func:`scmpaper.app.book.build_book`).
-    """
-
-    notebooks: list[NotebookRun] = field(default_factory=list)
-    seconds: float = 0.0
-    warnings: list[str] = field(default_factory=list)
-
-    @property
-    def executed(self) -> list[str]:
-        """Names of the notebooks executed in this build (failed ones included)."""
-        return [r.name for r in self.notebooks if r.status in ("executed", "failed")]
-
-    @property
-    def failed(self) -> list[str]:
-        """Names of the notebooks whose execution failed."""
-        return [r.name for r in self.notebooks if r.status == "failed"]
-
-    def to_json(self) -> str:
-        """The report as JSON (what ``scmpaper render`` writes beside the build)."""
-        return json.dumps({"seconds": round(self.seconds, 2),
-                           "notebooks": [asdict(r) for r in self.notebooks],
-                           "warnings": self.warnings}, indent=1)
-
-
-def mathjax_folder() -> Path:
-    """MathJax 3's browser files (``es5``) as the ``django-static-mathjax`` package ships them.
-
-    Returns
-    -------
-    Path
-        The folder holding ``tex-mml-chtml.js`` and the components it loads on demand.
-    """
-    import mathjax
-
-    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
-
-
-def sync_tree(src: Path, dest: Path) -> int:
-    """Copy the files of `src` into `dest` that are missing there or differ in size or time.
-
-    Parameters
-    ----------
-    src : Path
-        Folder (or file) to copy.
-    dest : Path
-        Where it goes.
-
-    Returns
-    -------
-    int
-        Number of files copied.
-    """
-    pairs = ([(src, dest)] if src.is_file() else
-             [(p, dest / p.relative_to(src)) for p in src.rglob("*") if p.is_file()])
-    copied = 0
-    for a, b in pairs:
-        sa = a.stat()
-        if b.exists() and (b.stat().st_size, int(b.stat().st_mtime)) == (sa.st_size,
-                                                                          int(sa.st_mtime)):
-            continue
-        atomic_copy(a, b)
-        os.utime(b, (sa.st_atime, sa.st_mtime))
-        copied += 1
-    return copied
-
-
-#: The build's own machinery: no notebook imports it, so it does not enter the fingerprint
-#: (the kernels' configuration, which does shape the outputs, enters it as text).
-BUILD_MODULES = ("app/book.py", "app/sphinx_ext.py", "app/cli.py", "app/notebooks.py",
-                 "app/references.py", "app/api_reference.py", "app/nbval_scripts.py")
-
-
-def package_fingerprint() -> str:
-    """SHA-256 of what the notebooks' outputs depend on besides their own code.
-
-    Returns
-    -------
-    str
-        Hex digest over the relative path and content of every ``*.py`` and ``*.js`` file
-        of the installed ``scmpaper`` package but the build's own (:data:`BUILD_MODULES`),
-        the kernels' configuration (:data:`scmpaper.app.sphinx_ext.KERNEL_CONFIG`) and
-        every file of ``data/``.
-    """
-    import scmpaper
-
-    from .results import DATA
-    from .sphinx_ext import KERNEL_CONFIG
-
-    h = hashlib.sha256(KERNEL_CONFIG.encode())
-    package = Path(scmpaper.__file__).parent
-    files = [(p, p.relative_to(package)) for p in sorted(package.rglob("*"))
-             if p.suffix in (".py", ".js")
-             and p.relative_to(package).as_posix() not in BUILD_MODULES]
-    files += [(p, Path("data") / p.name) for p in sorted(Path(DATA).glob("*")) if p.is_file()]
-    for p, rel in files:
-        h.update(rel.as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
-    return h.hexdigest()
 
 
 class BookError(ValueError):
@@ -208,10 +66,6 @@ class BuildLocked(BookError):
 MANIFEST = ".scmpaper-site.json"
 #: The build folder's lock (the PID of the render holding it).
 LOCK = "render.lock"
-#: The package fingerprint the execution cache was made with, written before execution.
-STAMP = "package.sha256"
-#: Checksums of the executed notebooks in the execution cache, by their jupyter-cache key.
-CHECKSUMS = "cache-checksums.json"
 
 
 def _inside(a: Path, b: Path) -> bool:
@@ -442,114 +296,6 @@ def build_lock(build: Path) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _cache_entries(cache: Path) -> list[tuple[int, str, Path]]:
-    """(pk, uri, executed notebook) of every record of the jupyter-cache in `cache`."""
-    from jupyter_cache import get_cache
-
-    c = get_cache(cache)
-    return [(r.pk, r.uri, c._get_notebook_path_cache(r.hashkey)) for r in
-            c.list_cache_records()]
-
-
-def record_checksums(cache: Path) -> int:
-    """Write the checksums of the executed notebooks of the cache in `cache` beside it.
-
-    Parameters
-    ----------
-    cache : Path
-        The jupyter-cache folder (``build/.jupyter_cache``).
-
-    Returns
-    -------
-    int
-        The notebooks the cache holds.
-    """
-    if not cache.exists():
-        return 0
-    sums = {str(nb.relative_to(cache)): _sha256(nb) for _, _, nb in _cache_entries(cache)
-            if nb.is_file()}
-    atomic_write(cache.parent / CHECKSUMS, json.dumps({"format": 1, "notebooks": sums},
-                                                      indent=1) + "\n")
-    return len(sums)
-
-
-def verify_cache(build: Path, fresh: bool, progress: Callable[[str], None]) -> bool:
-    """Check the execution cache before a build; write the package stamp first.
-
-    A cache made by another package (its stamp differs or is missing) is emptied. A cache
-    whose database cannot be read is emptied, and a cached notebook that is missing or
-    differs from its checksum (:func:`record_checksums`) is dropped, each with one line
-    naming the file: such a notebook is executed again, its outputs never used. Then the
-    stamp of this package is written, before any execution, so that an interrupted build
-    leaves a cache the next one recognises and resumes.
-
-    Parameters
-    ----------
-    build : Path
-        The build folder.
-    fresh : bool
-        Empty the cache whatever it holds.
-    progress : callable
-        Receives the lines.
-
-    Returns
-    -------
-    bool
-        Whether every page must be read again (a fresh build).
-    """
-    cache, stamp, fingerprint = build / CACHE, build / STAMP, package_fingerprint()
-    empty = fresh
-    if cache.exists() and not fresh:
-        made_by = stamp.read_text().strip() if stamp.exists() else None
-        if made_by != fingerprint:
-            progress("the package changed since the last build: every notebook runs again")
-            empty = True
-        else:
-            empty, dropped = _drop_damaged(cache, progress)
-            fresh = dropped  # their pages are read again; the other notebooks stay cached
-    if empty:
-        shutil.rmtree(cache, ignore_errors=True)
-        (build / CHECKSUMS).unlink(missing_ok=True)
-    atomic_write(stamp, fingerprint + "\n")
-    return fresh or empty
-
-
-def _drop_damaged(cache: Path, progress: Callable[[str], None]) -> tuple[bool, bool]:
-    """Drop the cache's unusable entries: (whether the whole cache must go, whether any went)."""
-    try:
-        entries = _cache_entries(cache)
-        sums = json.loads((cache.parent / CHECKSUMS).read_text())["notebooks"] \
-            if (cache.parent / CHECKSUMS).exists() else {}
-    except Exception as exc:  # noqa: BLE001 - sqlite, sqlalchemy and JSON errors alike
-        progress(f"the execution cache {cache / 'global.db'} is damaged "
-                 f"({type(exc).__name__}); it is rebuilt: every notebook runs again")
-        return True, True
-    bad = []
-    for pk, uri, nb in entries:
-        if not nb.is_file():
-            why = "is missing"
-        elif sums.get(str(nb.relative_to(cache))) != _sha256(nb):
-            why = "differs from its checksum (edited, or cached by an interrupted build)"
-        else:
-            continue
-        progress(f"cached notebook {nb} {why}: {Path(uri).stem} runs again")
-        bad.append(pk)
-    if bad:
-        from jupyter_cache import get_cache
-        from jupyter_cache.cache.db import NbCacheRecord
-
-        c = get_cache(cache)
-        for pk, _, nb in entries:
-            if pk in bad:
-                shutil.rmtree(nb.parent, ignore_errors=True)
-        NbCacheRecord.remove_records(bad, c.db)  # the records too, their files gone or not
-    return False, bool(bad)
-
-
 def _os_error(exc: BaseException | None) -> OSError | None:
     """The OSError behind `exc` (Sphinx wraps the errors of extensions), if any."""
     seen = 0
@@ -712,8 +458,5 @@ def _kept(cache: Path) -> int:
         return 0
 
 
-__all__ = ["BOOK", "BUILD_MODULES", "CHECKSUMS", "LOCK", "MANIFEST", "STAMP", "BookError",
-           "BuildLocked", "BuildReport", "NotebookRun", "build_book", "build_lock",
-           "check_folders", "check_site", "mathjax_folder", "package_fingerprint",
-           "record_checksums", "run_sphinx", "site_files", "sync_site", "sync_tree",
-           "verify_cache"]
+__all__ = ["BOOK", "LOCK", "MANIFEST", "BookError", "BuildLocked", "build_book", "build_lock",
+           "check_folders", "check_site", "run_sphinx", "site_files", "sync_site"]

@@ -1,6 +1,6 @@
 """The ``[plant_family]`` table of a problem file: a robust design over several plants.
 
-With the table, the problem is :func:`scmpaper.problems.family.family_problem` over the
+With the table, the problem is :func:`scmpaper.problems.builders.family_problem` over the
 ``[plant]`` (the nominal, member 0) and the plants the table adds, each objective
 aggregated over all of them. The members are given either as a list::
 
@@ -187,7 +187,7 @@ def read_family(table: Any, nominal: control.TransferFunction, delay: float
         The members with their delays, the nominal first.
     options : dict
         ``aggregate`` and (for ``"quantile"``) ``level``, for
-        :func:`scmpaper.problems.family.family_problem`.
+        :func:`scmpaper.problems.builders.family_problem`.
 
     Raises
     ------

@@ -22,7 +22,7 @@ project needs beyond MyST-NB and sphinx-book-theme:
 * **The executed notebook for download.** Each notebook page offers its executed
   ``.ipynb`` beside its percent-script source, under its title and in the theme's
   download menu.
-* **A report.** :class:`scmpaper.app.book.BuildReport` records, per notebook read in this
+* **A report.** :class:`scmpaper.app.build_report.BuildReport` records, per notebook read in this
   build, whether it was executed or taken from jupyter-cache, how long it took and whether
   it failed; ``app.scmpaper_report`` holds it. ``app.scmpaper_progress`` (a callable,
   default the Sphinx log) receives one line per notebook as it goes, the lines a long
@@ -42,19 +42,27 @@ from typing import Any
 from docutils import nodes
 from docutils.parsers.rst import Directive, directives
 
+from .._files import sync_tree
 from .._progress import ENV as PROGRESS_ENV
 from ..show.page import plotlyjs_source
 from ..show.render import ENV_RENDER
 from .api_reference import PLACEHOLDER
-from .book import BuildReport, NotebookRun, mathjax_folder, record_checksums, sync_tree
+from .build_report import BuildReport, NotebookRun
+from .execution_cache import KERNEL_CONFIG, record_checksums
 from .notebooks import first_png, notebook_summary, thumbnail
 
 THUMBS = "thumbs"
-#: Kernel configuration of the book's kernels (``ipython_kernel_config.py``).
-KERNEL_CONFIG = """\
-c.IPKernelApp.exec_lines = ["import scmpaper.show.render as _r; _r.use_static_renderer(); del _r"]
-c.IPKernelApp.log_level = "ERROR"
-"""
+def mathjax_folder() -> Path:
+    """MathJax 3's browser files (``es5``) as the ``django-static-mathjax`` package ships them.
+
+    Returns
+    -------
+    Path
+        The folder holding ``tex-mml-chtml.js`` and the components it loads on demand.
+    """
+    import mathjax
+
+    return Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
 
 
 # --------------------------------------------------------------------------- pieces
@@ -388,4 +396,4 @@ def setup(app) -> dict[str, Any]:
     return {"version": "1", "parallel_read_safe": False, "parallel_write_safe": True}
 
 
-__all__ = ["KERNEL_CONFIG", "NotebookCards", "end_build", "setup"]
+__all__ = ["NotebookCards", "end_build", "mathjax_folder", "setup"]

@@ -215,7 +215,7 @@ def solve(fun: Solvable | Callable[[np.ndarray], np.ndarray],
     Parameters
     ----------
     fun : Solvable or callable
-        A problem (:class:`Solvable`, e.g. :func:`scmpaper.problems.pid_oscillator`), whose
+        A problem (:class:`Solvable`, e.g. :func:`scmpaper.paper.pid_oscillator`), whose
         ``evaluate``, ``bounds``, ``divisions`` and ``refine`` are used unless given here;
         or vectorised objectives: ``fun(X)`` with ``X`` of shape (n, q) returns (n, k). NaN
         is read as +inf (an infeasible design) and counted.

@@ -28,12 +28,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._backend import check_backend, run_blocks
+from .._backend import check_backend, run_blocks, scratch
 from . import continuous, digital, lqr
 from . import objectives as obj
 from .controllers import ClosedLoop
 from .frequency import FREQUENCY, log_grid
-from .kernels import scratch
 from .overshoot import OVERSHOOTS
 from .overshoot import check as check_overshoot
 from .plants import DelayedPlant

@@ -28,7 +28,7 @@ from collections.abc import Sequence
 import control
 import numpy as np
 
-from .._backend import check_backend, run_blocks
+from .._backend import check_backend, run_blocks, scratch
 from . import continuous
 from . import objectives as obj
 from .controllers import (
@@ -42,7 +42,6 @@ from .controllers import (
 )
 from .delay import cta_input_delay_matrices
 from .frequency import FREQUENCY
-from .kernels import scratch
 from .overshoot import OVERSHOOTS
 from .overshoot import check as check_overshoot
 from .sampled import SAMPLED

@@ -312,7 +312,7 @@ def run_moea_built(build: Callable[[], _Evaluable], *args: Any, **kwargs: Any
     """:func:`run_moea` on ``build()``: for worker processes, where the problem must not pickle.
 
     A :class:`scmpaper.problems.PIDProblem` holds a python-control system, which does not
-    pickle; a module-level builder such as :func:`scmpaper.problems.pid_oscillator` does, so
+    pickle; a module-level builder such as :func:`scmpaper.paper.pid_oscillator` does, so
     ``executor.submit(run_moea_built, pid_oscillator, "nsga2", budget, seed)`` works with a
     ``ProcessPoolExecutor``.
 

@@ -1,11 +1,12 @@
 """The numbers the paper prints, in one place.
 
 Values are as printed in Hernández et al. (2013), Sect. 4, eqs. (17)-(25) and the captions
-of Figs. 4 and 8, in the paper's units (its M_p of Fig. 4 is in percent). The problem
-builders (:func:`scmpaper.problems.lqr_foptd`, :func:`scmpaper.problems.pid_oscillator`)
-read the plants, boxes and grids from here, and the reproduction tables compare our
-results with the rest. This module is data only and imports nothing, so every layer may
-read it.
+of Figs. 4 and 8, in the paper's units (its M_p of Fig. 4 is in percent). The paper's
+instances (:mod:`scmpaper.paper.instances`: :func:`~scmpaper.paper.lqr_foptd`,
+:func:`~scmpaper.paper.pid_oscillator`) read the plants, boxes and grids from here, and the
+reproduction tables compare our results with the rest. This module is data only and
+imports nothing; the layers below ``paper`` do not read it (they know nothing of the
+paper).
 """
 
 SECT41 = {

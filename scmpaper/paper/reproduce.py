@@ -16,7 +16,8 @@ import numpy as np
 from ..cellmapping import scm
 from ..cellmapping.grid import CellGrid
 from ..evaluation import groundtruth
-from ..problems import LQRDelayProblem, PIDProblem, Problem, lqr_foptd, pid_oscillator
+from ..problems import LQRDelayProblem, PIDProblem, Problem
+from .instances import lqr_foptd, pid_oscillator
 from .printed import SECT42
 
 

@@ -45,7 +45,7 @@ from ..evaluation.reference import (
     Sobol,
     held_out_reference,
 )
-from ..problems import lqr_foptd, oscillator_gains, pid_oscillator
+from .instances import lqr_foptd, oscillator_gains, pid_oscillator
 
 #: The problems with a recipe.
 PROBLEMS = ("sect41", "sect42", "dcmotor", "ladder")

@@ -30,6 +30,7 @@ from ..cellmapping.grid import as_rounds
 from ..cellmapping.memory import EvaluationMemory, as_budget, check_memory, evaluation_budget
 from ..control import objectives as obj
 from ..control.controllers import ClosedLoop
+from .search import TieFree, tie_free
 
 
 def _designs(X: np.ndarray, q: int) -> np.ndarray:
@@ -214,7 +215,7 @@ class Problem(ABC):
     def __call__(self, X: np.ndarray) -> np.ndarray:
         return self.evaluate(X)
 
-    def search_objectives(self):  # -> TieFree | None (problems.search imports this module)
+    def search_objectives(self) -> TieFree | None:
         """Tie-free search objectives, for :func:`scmpaper.explore` (None if none apply).
 
         Returns
@@ -223,8 +224,6 @@ class Problem(ABC):
             The signed overshoot and, for a sampled loop, the peak time between the samples,
             with the map back to these objectives (:func:`scmpaper.problems.search.tie_free`).
         """
-        from .search import tie_free
-
         return tie_free(self)
 
     def poles(self, X: np.ndarray) -> np.ndarray:

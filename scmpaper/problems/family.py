@@ -25,7 +25,8 @@ designs.
 
 :func:`plant_family` builds a family from a builder and ranges of uncertain parameters
 (a grid, a uniform random sample or a Latin hypercube), the nominal plant first;
-:func:`family_problem` (also ``pid_problem(plants=...)``) builds the problem.
+:func:`scmpaper.problems.builders.family_problem` (also ``pid_problem(plants=...)``) builds
+the problem.
 :meth:`FamilyProblem.evaluate_members` gives every member's objectives and, for each design
 and objective, the member that is worst.
 """
@@ -44,10 +45,9 @@ import scipy.stats
 from .._checks import as_designs, one_of, positive, whole_number
 from ..control.controllers import ClosedLoop
 from .base import Problem, StepResponse
-from .pid_gains import PIDProblem, pid_problem
+from .pid_gains import PIDProblem
 
-__all__ = ["AGGREGATES", "FamilyProblem", "MemberObjectives", "PlantFamily",
-           "family_problem", "plant_family"]
+__all__ = ["AGGREGATES", "FamilyProblem", "MemberObjectives", "PlantFamily", "plant_family"]
 
 #: The aggregates over the members (see the module docstring).
 AGGREGATES = ("worst", "mean", "quantile")
@@ -234,7 +234,8 @@ class MemberObjectives(NamedTuple):
 class FamilyProblem(Problem):
     """A PID-type design over a family of plants, each objective aggregated over members.
 
-    Build it with :func:`family_problem` or ``pid_problem(plants=...)``. The views and the
+    Build it with :func:`~scmpaper.problems.builders.family_problem` or
+    ``pid_problem(plants=...)``. The views and the
     command line read a problem's controller, horizon and responses: those are the
     nominal member's (member 0).
 
@@ -426,87 +427,3 @@ def _groups(members: Sequence[PIDProblem]) -> list[list[int]]:
     for j, m in enumerate(members):
         size.setdefault(m.closed_loop(np.zeros((0, m.n_var))).A.shape[1], []).append(j)
     return list(size.values())
-
-
-def family_problem(plants: PlantFamily | Sequence[Any], bounds: np.ndarray,
-                   divisions: tuple[int, ...], *, aggregate: str = "worst",
-                   level: float = 0.9, name: str | None = None, delay: float = 0.0,
-                   **options: Any) -> FamilyProblem:
-    """A :class:`FamilyProblem`: the problem of :func:`pid_problem` over a family of plants.
-
-    Every member is checked (continuous, SISO, strictly proper, valid for the controller)
-    before anything is evaluated.
-
-    Parameters
-    ----------
-    plants : PlantFamily or sequence
-        The family (:func:`plant_family`), or plants (each a python-control system or a
-        ``(plant, delay)`` pair); the first is the nominal.
-    bounds : array_like, shape (q, 2)
-        Box of the controller's variables.
-    divisions : tuple of int
-        Cells per variable of the first grid.
-    aggregate : {"worst", "mean", "quantile"}
-        How each objective is aggregated over the members.
-    level : float
-        Fraction of the members of the ``"quantile"`` aggregate.
-    name : str, optional
-        Title (default from the controller and the family size).
-    delay : float
-        Input delay of the members given without one (s).
-    **options
-        Everything else :func:`pid_problem` takes (``controller``, ``objectives``,
-        ``refine``, ``t_final``, ``filter_N``, ``backend``, ...), the same for every member.
-
-    Returns
-    -------
-    FamilyProblem
-
-    Raises
-    ------
-    ValueError
-        Naming the member (``plants[3]: ...``) that is not a continuous strictly proper
-        SISO system or does not suit the controller; for an empty family or a bad
-        aggregate or level.
-
-    Examples
-    --------
-    A family of one is the nominal problem:
-
-    >>> import numpy as np
-    >>> from scmpaper.control.plants import oscillator
-    >>> from scmpaper.paper.printed import SECT42
-    >>> p = family_problem([oscillator()], SECT42["bounds"], SECT42["divisions"])
-    >>> p.evaluate([40.0, 2.8796, 1.9792]).round(4)
-    array([[0.1555, 0.    , 0.274 ]])
-    """
-    one_of(aggregate, AGGREGATES, "aggregate")
-    if isinstance(plants, PlantFamily):
-        items = list(zip(plants.plants, plants.delays, strict=True))
-        names, values = plants.parameter_names, plants.parameters
-    else:
-        if isinstance(plants, control.StateSpace | control.TransferFunction) or \
-                not isinstance(plants, Sequence):
-            raise ValueError("plants must be a sequence of plants (or a PlantFamily); for one "
-                             "plant use plant=")
-        items = [p if isinstance(p, tuple) else (p, delay) for p in plants]
-        names, values = (), np.zeros((len(items), 0))
-    if not items:
-        raise ValueError("plants must hold at least one plant")
-    for i, (p, tau) in enumerate(items):  # every member checked before any evaluation
-        check_member(p, f"plants[{i}]")
-        positive(tau, f"plants[{i}]: delay", allow_zero=True)
-    members = []
-    for i, (p, tau) in enumerate(items):
-        try:
-            members.append(pid_problem(p, bounds, divisions, delay=float(tau), **options))
-        except ValueError as exc:
-            raise ValueError(f"plants[{i}]: {exc}") from None
-    nom = members[0]
-    return FamilyProblem(
-        name=name or f"{nom.controller} controller, {len(members)} plants ({aggregate})",
-        variable_names=nom.variable_names, bounds=nom.bounds, divisions=nom.divisions,
-        refine=nom.refine, objective_names=nom.objective_names, backend=nom.backend,
-        region=nom.region, max_memory=nom.max_memory, members=tuple(members),
-        aggregate=aggregate, level=level, parameter_names=tuple(names),
-        parameters=np.asarray(values, dtype=float))

@@ -2,9 +2,9 @@
 
 :class:`LQRDelayProblem` takes the weights ``[Q1, Q2, R]`` of the discrete LQR (21) of a
 plant whose input delay is a whole number of samples, so that the shift register of past
-controls (19)-(20) is exact; the objectives come from the sampled step response.
-:func:`lqr_foptd` is the paper's instance, built from the numbers the paper prints
-(:mod:`scmpaper.paper.printed`).
+controls (19)-(20) is exact; the objectives come from the sampled step response, computed
+in the control half (:class:`scmpaper.control.lqr_delay.LQRDelayLoops`, numpy and compiled).
+The paper's instance is :func:`scmpaper.paper.instances.lqr_foptd`.
 """
 
 from __future__ import annotations
@@ -13,16 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import as_designs, one_of, positive
+from .._checks import as_designs, positive
 from ..control import digital
-from ..control import objectives as obj
 from ..control.controllers import ClosedLoop
 from ..control.lqr_delay import LQRDelayLoops
 from ..control.overshoot import check as check_overshoot
-from ..control.plants import DelayedPlant, foptd
-from ..paper.printed import SECT41
+from ..control.plants import DelayedPlant
 from .base import Problem, StepResponse
-from .quotient import QuotientProblem
 
 
 @dataclass
@@ -179,63 +176,4 @@ class LQRDelayProblem(Problem):
         return StepResponse(self.dt * np.arange(self.n_steps + 1), y, u)
 
 
-def lqr_foptd(K: float = SECT41["K"], T: float = SECT41["T"], tau: float = SECT41["tau"],
-              dt: float = SECT41["dt"], t_final: float = 5.0, *,
-              objectives: tuple[str, ...] = obj.DEFAULT,
-              overshoot: str = "clipped", backend: str = "compiled",
-              parametrisation: str = "weights") -> LQRDelayProblem | QuotientProblem:
-    """The LQR-weight MOP of Sect. 4.1: FOPTD plant (17)-(18), box (22), grid 20 x 30 x 10.
-
-    Parameters
-    ----------
-    K, T, tau : float
-        Gain, time constant (s) and input delay (s) of the plant (17); the paper's
-        1, 1 and 0.5 by default.
-    dt : float
-        Sample time (s); the paper's 0.05 by default, so the delay is N = 10 samples.
-    t_final : float
-        Horizon of the sampled step response (s). The paper gives none; its responses
-        settle within about 2 s, and 5 s is used here.
-    objectives : tuple of str
-        Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
-    overshoot : {"clipped", "signed"}
-        Convention of M_p (:mod:`scmpaper.control.overshoot`): the clip at 0 by default.
-    backend : {"numpy", "compiled"}
-        Implementation of the objectives (see :meth:`LQRDelayProblem.evaluate`).
-    parametrisation : {"weights", "ratios"}
-        ``"weights"``: the paper's ``[Q1, Q2, R]``. ``"ratios"``: the same problem in
-        ``(log Q1/R, log Q2/R)`` (:class:`scmpaper.problems.quotient.QuotientProblem`): the
-        gain of ``c (Q1, Q2, R)`` is that of ``(Q1, Q2, R)``, so the objectives depend on
-        the ratios only (the invariance :func:`scmpaper.cellmapping.invariance.
-        detect_invariance` finds in the paper's box), and a grid of the ratios spends its
-        cells on the 2-D problem there is.
-
-    Returns
-    -------
-    LQRDelayProblem or QuotientProblem
-        Box and grid as printed in the paper (:data:`scmpaper.paper.printed.SECT41`), or
-        their ratios.
-
-    Examples
-    --------
-    >>> p = lqr_foptd()
-    >>> p.gains([3.10, 495.0, 0.012])[0, :2].round(2)  # the Fig. 4 gains k_x
-    array([ 53.62, 110.93])
-    """
-    one_of(parametrisation, ("weights", "ratios"), "parametrisation")
-    problem = LQRDelayProblem(
-        name="LQR weights, first order plant with delay (Sect. 4.1)",
-        variable_names=("Q_1", "Q_2", "R"),
-        bounds=np.array(SECT41["bounds"]),
-        divisions=SECT41["divisions"],
-        objective_names=obj.check_objectives(objectives, name="objectives"),
-        plant=foptd(K, T, tau),
-        dt=dt,
-        t_final=t_final,
-        overshoot=overshoot,
-        backend=backend,
-    )
-    return problem if parametrisation == "weights" else QuotientProblem(problem)
-
-
-__all__ = ["LQRDelayProblem", "lqr_foptd"]
+__all__ = ["LQRDelayProblem"]

@@ -11,9 +11,11 @@ so one plant gives a ladder of problems with q = 3 to 6 design variables
 the one before. The set-point weights do not move the poles; they shape the response to the
 reference (``b < 1`` softens the proportional kick, ``c > 0`` adds a derivative one).
 
-:func:`oscillator_gains` is the ladder on the lightly damped oscillator of Sect. 4.2 with the
-paper's objectives; :func:`dc_motor_gains` on the DC motor speed loop of notebook 05
-(``examples/dc_motor.toml``) with that notebook's four objectives.
+:func:`ladder_box` gives a rung's structure, box and grid for any plant's gains;
+:func:`dc_motor_gains` is the ladder on the DC motor speed loop of notebook 05
+(``examples/dc_motor.toml``) with that notebook's four objectives, and
+:func:`scmpaper.paper.instances.oscillator_gains` the ladder on the lightly damped
+oscillator of Sect. 4.2 with the paper's objectives.
 """
 
 from __future__ import annotations
@@ -25,11 +27,9 @@ import numpy as np
 
 from .._checks import whole_number
 from ..cellmapping.grid import as_counts
-from ..control import objectives as obj
 from ..control.controllers import STRUCTURES
-from ..control.plants import oscillator
-from ..paper.printed import SECT42
-from .pid_gains import PIDProblem, pid_problem, sect42_region
+from .builders import pid_problem
+from .pid_gains import PIDProblem
 
 #: Controller structure for each number of design variables: the paper's law (24), then
 #: the filter time constant, then the set-point weights.
@@ -39,9 +39,36 @@ LADDER = {3: "pid", 4: "pidf_t", 5: "pidf_tb", 6: "pidf_tbc"}
 EXTRA = {"T_f": ((0.002, 0.05), 6), "b": ((0.0, 1.0), 6), "c": ((0.0, 1.0), 4)}
 
 
-def _ladder(q: int, gain_bounds: Sequence[Sequence[float]], gain_divisions: Sequence[int],
-            divisions: Sequence[int] | None, extra: dict | None = None
-            ) -> tuple[str, np.ndarray, tuple[int, ...]]:
+def ladder_box(q: int, gain_bounds: Sequence[Sequence[float]], gain_divisions: Sequence[int],
+               divisions: Sequence[int] | None = None, extra: dict | None = None
+               ) -> tuple[str, np.ndarray, tuple[int, ...]]:
+    """The controller structure, box and first grid of the ladder's rung with `q` variables.
+
+    Parameters
+    ----------
+    q : {3, 4, 5, 6}
+        Design variables (:data:`LADDER`).
+    gain_bounds : sequence of 3 (low, high)
+        Box of the gains ``k_p, k_i, k_d``.
+    gain_divisions : sequence of 3 int
+        Cells of the gains' axes when `divisions` is not given.
+    divisions : sequence of int, optional
+        Cells per variable of the first grid (default `gain_divisions` and :data:`EXTRA`).
+    extra : dict, optional
+        Entries of :data:`EXTRA` to replace (``{"T_f": ((low, high), cells)}``).
+
+    Returns
+    -------
+    structure : str
+        The key of :data:`scmpaper.control.controllers.STRUCTURES`.
+    bounds : ndarray, shape (q, 2)
+    divisions : tuple of int
+
+    Examples
+    --------
+    >>> ladder_box(4, ((10, 50), (1, 30), (1, 2)), (30, 18, 8))[0::2]
+    ('pidf_t', (30, 18, 8, 6))
+    """
     extra_box = {**EXTRA, **(extra or {})}
     q = whole_number(q, "q")
     if q not in LADDER:
@@ -60,53 +87,6 @@ def _ladder(q: int, gain_bounds: Sequence[Sequence[float]], gain_divisions: Sequ
                          f"{list(STRUCTURES[structure][0])}); got {len(divisions)}")
     # whole numbers >= 1, not truncated: 30.7 cells is a mistake, not 30
     return structure, bounds, tuple(int(d) for d in as_counts(divisions, q, "divisions"))
-
-
-def oscillator_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
-                     gain_divisions: Sequence[int] = SECT42["divisions"],
-                     refine: Sequence[Sequence[int]] = (),
-                     objectives: tuple[str, ...] = obj.DEFAULT) -> PIDProblem:
-    """The oscillator of Sect. 4.2 under a controller with `q` design variables.
-
-    Parameters
-    ----------
-    q : {3, 4, 5, 6}
-        Design variables: ``[kp, ki, kd]`` (the paper's law (24), structure "pid"), with
-        ``T_f`` ("pidf_t"), with ``b`` ("pidf_tb"), with ``c`` ("pidf_tbc").
-    divisions : sequence of int, optional
-        Cells per variable of the first grid; default `gain_divisions` for the gains and
-        :data:`EXTRA` for the others.
-    gain_divisions : sequence of 3 int
-        Cells of the gains' axes when `divisions` is not given; the paper's 30 x 18 x 8.
-    refine : sequence of sequence of int
-        Refinement rounds (default none).
-    objectives : tuple of str
-        Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
-
-    Returns
-    -------
-    PIDProblem
-        The box (25) for the gains, :data:`EXTRA` for ``T_f``, ``b`` and ``c``; horizon 20 s.
-
-    Examples
-    --------
-    >>> p = oscillator_gains(5)
-    >>> p.variable_names, p.divisions
-    (('k_p', 'k_i', 'k_d', 'T_f', 'b'), (30, 18, 8, 6, 6))
-
-    The paper's Fig. 8 gains (``t_p = 0.1555``, ``M_p = 0``, ``e_IAE = 0.274`` under law
-    (24)) with the fastest filter and ``b = 1``: the response no longer touches 1 at 0.16 s
-    but creeps up to it, so its peak is at the horizon, ``t_p = T_ss = 20`` s, while
-    ``e_IAE`` barely moves (the peak time is a discontinuous objective):
-
-    >>> p.evaluate([40.0, 2.8796, 1.9792, 0.002, 1.0]).round(3)
-    array([[20.   ,  0.   ,  0.274]])
-    """
-    structure, bounds, divisions = _ladder(q, SECT42["bounds"], gain_divisions, divisions)
-    return pid_problem(oscillator(SECT42["omega_n"], SECT42["zeta"]), bounds, divisions,
-                       controller=structure, objectives=objectives, refine=tuple(refine),
-                       t_final=SECT42["t_final"], region=sect42_region(objectives),
-                       name=f"{q} parameters ({structure}), oscillator of Sect. 4.2")
 
 
 #: DC motor speed (CTMS): J = 0.01, b = 0.1, K = 0.01, R = 1, L = 0.5 (notebook 05).
@@ -147,12 +127,12 @@ def dc_motor_gains(q: int = 5, *, divisions: Sequence[int] | None = None,
     >>> dc_motor_gains(4).variable_names
     ('k_p', 'k_i', 'k_d', 'T_f')
     """
-    structure, bounds, divisions = _ladder(q, ((1.0, 200.0), (1.0, 300.0), (0.1, 10.0)),
-                                           gain_divisions, divisions,
-                                           {"T_f": ((0.005, 0.05), 6)})
+    structure, bounds, divisions = ladder_box(q, ((1.0, 200.0), (1.0, 300.0), (0.1, 10.0)),
+                                               gain_divisions, divisions,
+                                               {"T_f": ((0.005, 0.05), 6)})
     return pid_problem(control.tf(*DC_MOTOR), bounds, divisions, controller=structure,
                        objectives=objectives, refine=tuple(refine), t_final=3.0,
                        n_samples=2401, name=f"{q} parameters ({structure}), DC motor speed")
 
 
-__all__ = ["DC_MOTOR", "EXTRA", "LADDER", "dc_motor_gains", "oscillator_gains"]
+__all__ = ["DC_MOTOR", "EXTRA", "LADDER", "dc_motor_gains", "ladder_box"]

@@ -3,9 +3,9 @@
 :class:`PIDProblem` designs the gains of a controller structure of
 :data:`scmpaper.control.controllers.STRUCTURES` for any strictly proper continuous SISO
 plant, optionally with an input delay (CTA states in the time domain, the exact
-``exp(-j omega tau)`` in the frequency domain). :func:`pid_problem` fills in the variable
-names; :func:`pid_oscillator` is the paper's instance, built from the numbers the paper
-prints (:mod:`scmpaper.paper.printed`).
+``exp(-j omega tau)`` in the frequency domain).
+:func:`scmpaper.problems.builders.pid_problem` fills in the variable names;
+:func:`scmpaper.paper.instances.pid_oscillator` is the paper's instance.
 """
 
 from __future__ import annotations
@@ -23,31 +23,7 @@ from ..control import objectives as obj
 from ..control.controllers import FILTERED, STRUCTURES, ClosedLoop, check_structure, siso_matrices
 from ..control.overshoot import check as check_overshoot
 from ..control.pid_loops import PIDLoops, frequency_range
-from ..control.plants import oscillator
-from ..paper.printed import SECT42
 from .base import Problem, StepResponse
-
-#: Where methods are compared on the Sect. 4.2 objectives: responses that peak within 1 s
-#: with an IAE below 1 s. The paper's front lies inside (t_p <= 0.31 s, e_IAE <= 0.41 s on
-#: its final grid); cut off are slow responses that creep up to the horizon (t_p = T_ss),
-#: Pareto optimal only through their M_p = 0, one of which would set the scale of t_p.
-SECT42_REGION = {"t_p": 1.0, "e_IAE": 1.0}
-
-
-def sect42_region(objectives: tuple[str, ...]) -> dict[str, float] | None:
-    """:data:`SECT42_REGION` for the objectives a problem has (None if it has neither).
-
-    Parameters
-    ----------
-    objectives : tuple of str
-        The problem's objective names.
-
-    Returns
-    -------
-    dict or None
-    """
-    return {n: u for n, u in SECT42_REGION.items() if n in objectives} or None
-
 
 #: The longest horizon accepted, in units of the slowest time scale ``1 / |lambda|`` of the
 #: plant's modes, its delay and the controller's filter: the exact objectives resolve times
@@ -373,122 +349,4 @@ class PIDProblem(Problem):
         return StepResponse(t, y, u)
 
 
-def pid_problem(plant: control.StateSpace | control.TransferFunction | None = None,
-                bounds: np.ndarray | None = None, divisions: tuple[int, ...] | None = None, *,
-                controller: str = "pid", objectives: tuple[str, ...] = obj.DEFAULT,
-                refine: tuple[tuple[int, ...], ...] = (), t_final: float = 20.0,
-                delay: float = 0.0, name: str | None = None, plants: object = None,
-                **options: object) -> PIDProblem:
-    """A :class:`PIDProblem` with the variable names of its controller structure.
-
-    With ``plants=`` instead of `plant`, the robust problem over a family of plants
-    (:func:`scmpaper.problems.family.family_problem`, which takes ``aggregate`` and
-    ``level`` among the `options`).
-
-    Parameters
-    ----------
-    plant : control.StateSpace or control.TransferFunction
-        Strictly proper continuous SISO plant (without its delay).
-    bounds : array_like, shape (q, 2)
-        Box of the controller's variables (``STRUCTURES[controller][0]``).
-    divisions : tuple of int
-        Cells per variable of the first grid.
-    controller : str
-        A key of :data:`scmpaper.control.controllers.STRUCTURES`.
-    objectives : tuple of str
-        Two or more names of :data:`scmpaper.control.objectives.REGISTRY`.
-    refine : sequence of sequence of int
-        Default refinement rounds, each with one subdivision per variable.
-    t_final : float
-        Horizon ``T_ss`` of the step response (s).
-    delay : float
-        Input delay of the plant (s), see :class:`PIDProblem`.
-    name : str, optional
-        Title (default from the controller).
-    plants : PlantFamily or sequence, optional
-        A family of plants (the nominal first) in place of `plant`: the result is a
-        :class:`scmpaper.problems.family.FamilyProblem`.
-    **options
-        Further fields of :class:`PIDProblem` (``filter_N``, ``cta_order``,
-        ``cta_scheme``, ``n_samples``, ``frequencies``, ``backend``).
-
-    Returns
-    -------
-    PIDProblem
-        Or a ``FamilyProblem`` with ``plants=``.
-
-    Examples
-    --------
-    A PI controller for a first order lag, two objectives. With k_p = k_i = 1 the loop is
-    1 / s, so e(t) = exp(-t): ISE = 1/2 and the control u = 1 throughout.
-
-    >>> import control
-    >>> p = pid_problem(control.tf([1], [1, 1]), [[0.1, 5], [0.1, 5]], (10, 10),
-    ...                 controller="pi", objectives=("ISE", "u_max"), t_final=10.0)
-    >>> p.variable_names
-    ('k_p', 'k_i')
-    >>> p.evaluate([[1.0, 1.0]]).round(3)
-    array([[0.5, 1. ]])
-    """
-    if bounds is None or divisions is None:
-        raise ValueError("bounds and divisions must be given")
-    if plants is not None:
-        if plant is not None:
-            raise ValueError("give plant or plants, not both")
-        from .family import family_problem  # the family builds on this module
-
-        return family_problem(plants, bounds, divisions, controller=controller,
-                              objectives=objectives, refine=refine, t_final=t_final,
-                              delay=delay, name=name, **options)
-    check_structure(controller)
-    return PIDProblem(
-        name=name or f"{controller} controller",
-        variable_names=STRUCTURES[controller][0],
-        bounds=np.asarray(bounds, dtype=float),
-        divisions=tuple(divisions),
-        refine=refine,
-        objective_names=obj.check_objectives(objectives, name="objectives"),
-        plant=plant, t_final=t_final, controller=controller, delay=delay, **options)
-
-
-def pid_oscillator(omega_n: float = SECT42["omega_n"], zeta: float = SECT42["zeta"],
-                   t_final: float = SECT42["t_final"], *,
-                   objectives: tuple[str, ...] = obj.DEFAULT,
-                   overshoot: str = "clipped", backend: str = "compiled") -> PIDProblem:
-    """The PID-gain MOP of Sect. 4.2: oscillator (23), law (24), box (25), grid 30 x 18 x 8.
-
-    Parameters
-    ----------
-    omega_n, zeta : float
-        Natural frequency (rad/s) and damping ratio of the oscillator (23); the paper's
-        5 and 0.01 by default.
-    t_final : float
-        Horizon ``T_ss`` (s); the paper's 20 s by default.
-    objectives : tuple of str
-        Objective names; the paper's ``(t_p, M_p, e_IAE)`` by default.
-    overshoot : {"clipped", "signed"}
-        Convention of M_p (:mod:`scmpaper.control.overshoot`): the clip at 0 by default.
-    backend : {"numpy", "compiled"}
-        Implementation of the objectives (see :class:`scmpaper.problems.base.Problem`).
-
-    Returns
-    -------
-    PIDProblem
-        Box, grid and refinement as printed in the paper (:data:`scmpaper.paper.printed.SECT42`).
-
-    Examples
-    --------
-    >>> p = pid_oscillator()
-    >>> p.divisions, p.refine
-    ((30, 18, 8), ((7, 7, 7),))
-    >>> p.evaluate([40.0, 2.8796, 1.9792]).round(4)  # the Fig. 8 design
-    array([[0.1555, 0.    , 0.274 ]])
-    """
-    return pid_problem(
-        oscillator(omega_n, zeta), np.array(SECT42["bounds"]), SECT42["divisions"],
-        controller="pid", objectives=objectives, refine=(SECT42["refine"],),
-        t_final=t_final, name="PID gains, second order oscillator (Sect. 4.2)",
-        overshoot=overshoot, backend=backend, region=sect42_region(objectives))
-
-
-__all__ = ["SECT42_REGION", "PIDProblem", "pid_oscillator", "pid_problem", "sect42_region"]
+__all__ = ["PIDProblem"]

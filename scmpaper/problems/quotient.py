@@ -60,7 +60,7 @@ class QuotientProblem:
     The Sect. 4.1 problem in ``(log Q1/R, log Q2/R)``: a design of the quotient has the
     objectives of the weights it maps back to.
 
-    >>> from scmpaper.problems import lqr_foptd
+    >>> from scmpaper.paper import lqr_foptd
     >>> full = lqr_foptd()
     >>> ratios = QuotientProblem(full)
     >>> ratios.variable_names

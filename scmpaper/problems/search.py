@@ -19,13 +19,26 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from .._checks import as_designs
 from ..control import digital
 from ..control.peak_time import interpolated_peak_time, sampled_peak_time
-from .base import Problem
+
+
+class _Problem(Protocol):
+    """What this module needs of a problem (:class:`scmpaper.problems.base.Problem` has it).
+
+    A protocol rather than an import: :meth:`scmpaper.problems.base.Problem.search_objectives`
+    calls :func:`tie_free`, so this module may not import the base class back.
+    """
+
+    objective_names: tuple[str, ...]
+
+    def evaluate(self, X: np.ndarray) -> np.ndarray:
+        """Objective values (n, k) of designs (n, q)."""
 
 
 @dataclass
@@ -47,8 +60,8 @@ class TieFree:
         The surrogates in words.
     """
 
-    problem: Problem
-    search: Problem
+    problem: _Problem
+    search: _Problem
     signed: tuple[int, ...]
     peak: int | None
     description: str
@@ -100,7 +113,7 @@ class TieFree:
         return T
 
 
-def tie_free(problem: Problem) -> TieFree | None:
+def tie_free(problem: _Problem) -> TieFree | None:
     """The tie-free search objectives of `problem`, or None if it has no plateau to remove.
 
     Parameters
@@ -115,7 +128,7 @@ def tie_free(problem: Problem) -> TieFree | None:
 
     Examples
     --------
-    >>> from scmpaper.problems import pid_oscillator
+    >>> from scmpaper.paper import pid_oscillator
     >>> tf = tie_free(pid_oscillator())
     >>> tf.description
     'signed overshoot M_p'

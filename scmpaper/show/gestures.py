@@ -11,7 +11,7 @@ click that plotly did not report.
 from __future__ import annotations
 
 import functools
-from importlib import resources
+from pathlib import Path
 
 #: plotly's scene camera where the layout leaves a part of it out.
 _DEFAULT_CAMERA = {"eye": {"x": 1.25, "y": 1.25, "z": 1.25}, "center": {"x": 0, "y": 0, "z": 0},
@@ -94,7 +94,7 @@ def _tap_detector_class() -> type:
 
     class TapDetector(anywidget.AnyWidget):
         # the live view's click fallback, run next to the FigureWidget scatter
-        _esm = (resources.files("scmpaper.show") / "static" / "tap_detector.js").read_text(
+        _esm = (Path(__file__).with_name("static") / "tap_detector.js").read_text(
             encoding="utf-8")
         key = traitlets.Unicode("").tag(sync=True)
         tap = traitlets.Dict({}).tag(sync=True)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -392,7 +392,7 @@ class _nothing:
         return False
 
 
-_SCRIPT = (resources.files("scmpaper.show") / "static" / "group_view.js").read_text(
+_SCRIPT = (Path(__file__).with_name("static") / "group_view.js").read_text(
     encoding="utf-8")
 
 

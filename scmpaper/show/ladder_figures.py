@@ -1,7 +1,7 @@
 """Figures of notebook 06: SCM's cost, its quality against NSGA-II's and the fronts, against q.
 
 :func:`ladder_figure` draws three panels from the runs of a ladder of design-variable counts
-(:func:`scmpaper.problems.oscillator_gains`): what SCM's cells, evaluations, candidates and
+(:func:`scmpaper.paper.oscillator_gains`): what SCM's cells, evaluations, candidates and
 Pareto cells do as q grows; the thinned IGD+ of each method's front to the held-out
 reference of its q at equal evaluations; and the fronts in the ``t_p``-``e_IAE`` projection.
 """

@@ -15,7 +15,6 @@ import functools
 import html
 import json
 import os
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +33,7 @@ def page_script() -> str:
     -------
     str
     """
-    return (resources.files("scmpaper.show") / "static" / "linked_view.js").read_text(
+    return (Path(__file__).with_name("static") / "linked_view.js").read_text(
         encoding="utf-8")
 
 

@@ -6,7 +6,7 @@ static HTML that works from disk. The switch between them is the environment var
 :data:`ENV_RENDER` alone, read at each call (no module state): ``SCMPAPER_RENDER=html``
 means static pages. :func:`use_static_renderer` sets it, together with plotly's default
 renderer, and the book's kernels run it before their first cell
-(:data:`scmpaper.app.sphinx_ext.KERNEL_CONFIG`).
+(:data:`scmpaper.app.execution_cache.KERNEL_CONFIG`).
 
 :func:`resolve_mode` answers ``"widget"`` or ``"html"`` for a view's ``mode="auto"``.
 :data:`PLOTLY_CONFIG` is the plotly.js configuration of every figure drawn on a page:

@@ -550,7 +550,7 @@ def _compiled_peaks(A, B, C, D, T: float) -> np.ndarray:
     (:mod:`.modal_kernel`), one kernel call per block; larger ones: LAPACK's modes (the numpy
     path's) and the compiled walk (:func:`_compiled_modal`).
     """
-    from ..kernels import scratch
+    from ..._backend import scratch
     from . import exact_kernel as kx  # numba is imported on first use only
     from . import modal_kernel as km
 
@@ -576,7 +576,7 @@ def _compiled_peaks(A, B, C, D, T: float) -> np.ndarray:
 
 def _compiled_modal(lam: np.ndarray, g: np.ndarray, D: np.ndarray, T: float) -> np.ndarray:
     """The compiled walk on modes from LAPACK: ``[t_p, max y, e_IAE]`` (k, 3), r = 1."""
-    from ..kernels import scratch
+    from ..._backend import scratch
     from . import exact_kernel as kx
 
     k, s = lam.shape

@@ -157,7 +157,7 @@ def _columns(values: np.ndarray, names: list[str]) -> np.ndarray:
 
 def _compiled(A, B, C, D, Cu, Du, names: list[str], t: np.ndarray) -> np.ndarray:
     """The compiled path: kernel rows, then the numpy path for what it hands over."""
-    from ..kernels import scratch
+    from ..._backend import scratch
     from . import modal_kernel as km
     from . import sampled_kernel as ks  # numba is imported on first use only
 
@@ -186,7 +186,7 @@ def _compiled(A, B, C, D, Cu, Du, names: list[str], t: np.ndarray) -> np.ndarray
 
 def _compiled_modal(lam, gy, gu, D, Du, names, t) -> np.ndarray:
     """The compiled kernel on LAPACK's modes (loops above the kernel's order)."""
-    from ..kernels import scratch
+    from ..._backend import scratch
     from . import sampled_kernel as ks
 
     k, s = lam.shape

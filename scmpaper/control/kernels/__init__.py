@@ -33,45 +33,17 @@ Compilation. Each kernel is compiled on first use and cached on disk (numba's
 process loads it instead of compiling it again; :func:`warm_up` compiles (or loads) every
 kernel of the control half and reports the seconds each took.
 
-Buffers. The kernels allocate nothing; :func:`scratch` hands each thread its own buffers
-and keeps them for the next call on that thread, so a call for one design allocates no
-workspace.
+Buffers. The kernels allocate nothing; :func:`scmpaper._backend.scratch` hands each thread
+its own buffers and keeps them for the next call on that thread, so a call for one design
+allocates no workspace.
 """
 
 from __future__ import annotations
 
-import threading
 import time
-from collections.abc import Callable, Hashable
-from typing import Any
+from collections.abc import Callable
 
-from ..._backend import BACKENDS, BLOCK, check_backend, run_blocks, set_threads, threads
-
-_local = threading.local()
-
-
-def scratch(key: Hashable, make: Callable[[], Any]) -> Any:
-    """The buffers `key` of the calling thread: ``make()`` on the first call, kept after.
-
-    Parameters
-    ----------
-    key : hashable
-        What the buffers are for (a kernel and its sizes).
-    make : callable
-        Allocates them.
-
-    Returns
-    -------
-    object
-        What `make` returned on this thread's first call with `key`.
-    """
-    cache = getattr(_local, "buffers", None)
-    if cache is None:
-        cache = _local.buffers = {}
-    found = cache.get(key)
-    if found is None:
-        found = cache[key] = make()
-    return found
+from ..._backend import BACKENDS, BLOCK, check_backend, run_blocks, scratch, set_threads, threads
 
 
 def _kernels() -> dict[str, Callable[[], None]]:
