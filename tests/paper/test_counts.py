@@ -17,8 +17,7 @@ import pytest
 
 from scmpaper.cellmapping.grid import CellGrid
 from scmpaper.cellmapping.scm import solve
-from scmpaper.paper import counts
-from scmpaper.problems import lqr_foptd, pid_oscillator
+from scmpaper.paper import counts, lqr_foptd, pid_oscillator
 from scmpaper.testing import brute_weakly_nondominated
 
 
