@@ -50,7 +50,7 @@ import scmpaper
 from scmpaper.app.problem_files import load_spec
 from scmpaper.app.results import save_table
 from scmpaper.evaluation import cache, campaign
-from scmpaper.paper import comparison_tables, yardsticks
+from scmpaper.paper import comparison_tables, explore_tables, yardsticks
 from scmpaper.paper.table import Column, Table
 from scmpaper.problems import lqr_foptd, oscillator_gains, pid_oscillator
 
@@ -86,8 +86,8 @@ def _yardstick(name: str, problem):
     return ref, yardsticks.yardstick(ref, recipe)
 
 
-def compare(name: str, args: argparse.Namespace) -> list[list]:
-    """One problem at both budgets; returns the verdict rows."""
+def compare(name: str, args: argparse.Namespace) -> dict:
+    """One problem at both budgets; returns its cases for :func:`explore_tables.goal_table`."""
     build, constraint, full, _ = SETUPS[name]
     problem = build()
     ref, ys = _yardstick(name, problem)
@@ -107,7 +107,7 @@ def compare(name: str, args: argparse.Namespace) -> list[list]:
                             **settings[budget][alg])
     scores = runs.quality({f"{name}-{b}": ys for b in budgets})
     outcomes = runs.outcomes()
-    verdicts, by_scale = [], {"region": [], "full range": []}
+    verdicts, by_scale = {}, {"region": [], "full range": []}
     for budget in budgets:
         print(f"\n--- {budget:,} evaluations a run; load average {os.getloadavg()[0]:.2f}")
         ours = {}
@@ -131,12 +131,7 @@ def compare(name: str, args: argparse.Namespace) -> list[list]:
             print(comparison_tables.quality_table(rows, f"{scale}, {budget:,} evaluations",
                                                   seconds=True))
             by_scale[scale] += rows
-            mine = rows[0]  # explore itself
-            best = min(rows[len(ours):], key=lambda r: r.shortfall)  # the goal's baseline
-            hv_ratio, igd_ratio = mine.shortfall / best.shortfall, mine.igd / best.igd
-            ok = hv_ratio < 1 and igd_ratio <= IGD_GOAL[name]
-            verdicts.append([name, budget, scale, best.name.split(" pop")[0], hv_ratio,
-                             igd_ratio, IGD_GOAL[name], "holds" if ok else "does not hold"])
+            verdicts[f"{name} {budget:,} {scale}"] = (rows, rows[0].name, IGD_GOAL[name])
     if args.data:
         columns, values, meta = comparison_tables.rows_to_values(by_scale)
         tail = "" if args.level == "both" else f"_{args.level}"
@@ -234,17 +229,14 @@ def main() -> None:
     if args.bound:
         bound_sect42(args)
         return
-    verdicts = []
+    verdicts = {}
     for name in args.problem or list(SETUPS):
-        verdicts += compare(name, args)
-    print("\nThe goal (it rests on the region scale; the full range beside it): explore's HV "
-          "shortfall below the best baseline's median (ratio < 1), its IGD+ at most the "
-          "factor given of that baseline's median")
-    print(Table([Column("problem", kind="text"), Column("budget", fmt=",d"),
-                 Column("scale", kind="text"),
-                 Column("best baseline", kind="text"), Column("shortfall ratio", fmt=".2f"),
-                 Column("IGD+ ratio", fmt=".2f"), Column("IGD+ goal", fmt=".2f"),
-                 Column("goal", kind="text")], verdicts))
+        verdicts |= compare(name, args)
+    print()
+    print(explore_tables.goal_table(
+        verdicts, "The goal (it rests on the region scale; the full range beside it): "
+                  "explore's HV shortfall below the best baseline's median (factor < 1), its "
+                  "IGD+ at most the goal's factor of that baseline's median"))
     print(f"wall time {time.perf_counter() - t0:.0f} s")
 
 

@@ -16,6 +16,7 @@ from scmpaper.paper.comparison_tables import (
     reference_table,
     rows_from_values,
 )
+from scmpaper.paper.explore_tables import ablation_table, budget_curves, goal_table
 
 
 def _rows():
@@ -37,6 +38,43 @@ def test_the_lead_table_names_the_best_baseline_per_indicator_and_the_factor():
     rows[0] = QualityRow.single("ours", 100, Quality(1.0001, -1.0e-4, 0.0, 50))  # beats it
     (sf, igd) = lead_table({"case": (rows, "ours")}).rows
     assert sf[6] is None and sf[7] == "ours" and igd[6] is None
+
+
+def test_the_goal_judges_both_indicators_against_the_baseline_with_the_smaller_shortfall():
+    # A has the smaller median shortfall, B the smaller IGD+: the goal takes A for both
+    # (lead_table would take B for IGD+), so ours' IGD+ factor is 2.0e-5 / 4.0e-5 = 0.5
+    rows = _rows()
+    (row,) = goal_table({"case": (rows, "ours", 0.5)}).rows
+    assert row[1] == "A (10 seeds)" and row[6] == pytest.approx(2.0) and row[7] == pytest.approx(0.5)
+    assert row[-1] == "does not hold"  # its shortfall is twice A's
+    rows[0] = QualityRow.single("ours", 100, Quality(0.9996, 4.0e-4, 2.0e-5, 50))
+    (row,) = goal_table({"case": (rows, "ours", 0.5)}).rows
+    assert row[6] == pytest.approx(0.8) and row[-1] == "holds"  # IGD+ at the factor: holds
+    (row,) = goal_table({"case": (rows, "ours", 0.25)}).rows
+    assert row[-1] == "does not hold"
+
+
+def test_budget_curves_follow_each_method_over_its_budgets():
+    rows = [QualityRow("NSGA-II pop 400 (10 seeds) @ 58,083", 58_083, 1, 0.99, 3e-3, 2e-3,
+                       1e-4, 1e-4, 1e-5),
+            QualityRow("NSGA-II pop 100 (10 seeds)", 15_700, 1, 0.98, 5e-3, 4e-3, 1e-4, 1e-4,
+                       1e-5),
+            QualityRow("explore @ 15,700", 15_623, 1, 0.99, 2e-3, 1e-3),
+            QualityRow("NSGA-II seed 0, archive", 15_700, 1, 0.98, 9.0, 9.0),
+            QualityRow("without strata @ 15,700", 15_600, 1, 0.9, 0.1, 0.1)]
+    curves = budget_curves(rows, ["explore", "NSGA-II", "SCM"])
+    assert list(curves) == ["explore", "NSGA-II"]  # SCM has no row; the rest are not asked
+    n, sf, igd = curves["NSGA-II"]
+    assert n.tolist() == [15_700, 58_083]  # rising, the single seed left out
+    assert sf.tolist() == [[5e-3, 3e-3]] and igd.tolist() == [[4e-3, 2e-3]]
+    assert rows[3].method == "NSGA-II seed 0, archive" and rows[4].method == "without strata"
+
+
+def test_the_ablation_factors_are_over_the_full_method():
+    q = {"explore": Quality(0.99, 1e-2, 4e-3, 10), "without strata": Quality(0.9, 1e-1, 2e-3, 9)}
+    (full, ablated) = ablation_table({"case": q}).rows
+    assert full[4:] == [1.0, 1.0]
+    assert ablated[4] == pytest.approx(10.0) and ablated[5] == pytest.approx(0.5)
 
 
 def test_a_quality_table_prints_median_and_iqr_for_seeds_only():

@@ -90,6 +90,20 @@ class QualityRow:
         """A set of seeds (printed as median [IQR])."""
         return self.hv_iqr is not None
 
+    @property
+    def quality(self) -> Quality:
+        """The row as a :class:`~scmpaper.evaluation.quality.Quality` (medians of a set)."""
+        return Quality(self.hv, self.shortfall, self.igd, round(self.n_points))
+
+    @property
+    def method(self) -> str:
+        """The method of the row's name, without its settings and budget.
+
+        ``"NSGA-II pop 400 (10 seeds) @ 15,700"`` is NSGA-II's, ``"explore @ 15,700"``
+        explore's, ``"SCM + descent"`` itself.
+        """
+        return self.name.split(" @ ")[0].split(" pop ")[0]
+
 
 def quality_rows(yardstick: Yardstick, single: Mapping[str, tuple[int, np.ndarray]],
                  outcomes: Mapping, quality: Mapping, key: str,

@@ -6,17 +6,23 @@
   them (below 1: explore leads);
 * :func:`phases_table` -- what each phase of a run spent and how many designs of the final
   front it evaluated;
-* :func:`ablation_table` -- the method without each of its parts, at the same evaluations.
+* :func:`ablation_table` -- the method without each of its parts, at the same evaluations;
+* :func:`goal_table` -- the issue's goal case by case, from the quality rows that
+  ``bench/bench_explore.py`` writes to ``data/explore_*.csv``;
+* :func:`budget_curves` -- each method's quality at every budget it was run at, for
+  :func:`scmpaper.show.comparison_figures.quality_by_budget`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..evaluation.quality import Quality, median_iqr
+from ..show.comparison_figures import Curve
+from .comparison_tables import QualityRow
 from .table import Column, Table
 
 
@@ -137,4 +143,90 @@ def ablation_table(quality: Mapping[str, Mapping[str, Quality]]) -> Table:
                   Column("IGD+ / explore's", fmt=".2f")], rows)
 
 
-__all__ = ["ablation_table", "explore_table", "phases_table"]
+def goal_table(cases: Mapping[str, tuple[Sequence[QualityRow], str, float]],
+               caption: str | None = None) -> Table:
+    """The goal of explore, case by case: its factors over the best baseline's medians.
+
+    The best baseline is the set of seeds with the smaller median HV shortfall; the goal
+    holds where explore's shortfall is below that median (factor below 1) and its thinned
+    IGD+ at most the case's factor of that baseline's median IGD+.
+
+    Parameters
+    ----------
+    cases : mapping of str to (rows, name, float)
+        Per case label: its quality rows (one scale, one budget), the name of explore's
+        row, and the goal's IGD+ factor.
+    caption : str, optional
+        A line above the table.
+
+    Returns
+    -------
+    Table
+        Per case: the best baseline, explore's and that baseline's shortfall and IGD+ (the
+        median [IQR] over its seeds), both factors, the IGD+ goal and whether the goal holds.
+
+    Examples
+    --------
+    >>> rows = [QualityRow("explore @ 100", 100, 50, 0.99, 0.01, 0.002),
+    ...         QualityRow("NSGA-II pop 100 (2 seeds) @ 100", 100, 60, 0.98, 0.02, 0.003,
+    ...                    0.001, 0.001, 0.0005)]
+    >>> t = goal_table({"a": (rows, "explore @ 100", 0.5)})
+    >>> t.rows[0][1], t.rows[0][6], round(t.rows[0][7], 3), t.rows[0][-1]
+    ('NSGA-II', 0.5, 0.667, 'does not hold')
+    """
+    cells = []
+    for case, (rows, ours, goal) in cases.items():
+        mine = next(r for r in rows if r.name == ours)
+        best = min((r for r in rows if r.seeded), key=lambda r: r.shortfall)
+        sf, igd = mine.shortfall / best.shortfall, mine.igd / best.igd
+        cells.append([case, best.method, mine.shortfall,
+                      f"{best.shortfall:.3e} [{best.shortfall_iqr:.1e}]", mine.igd,
+                      f"{best.igd:.3e} [{best.igd_iqr:.1e}]", sf, igd, goal,
+                      "holds" if sf < 1 and igd <= goal else "does not hold"])
+    return Table([Column("case", kind="text"), Column("best baseline", kind="text"),
+                  Column("explore shortfall", fmt=".3e"), Column("its shortfall"),
+                  Column("explore IGD+", fmt=".3e"), Column("its IGD+"),
+                  Column("shortfall factor", fmt=".2f"), Column("IGD+ factor", fmt=".2f"),
+                  Column("IGD+ goal", fmt=".2f"), Column("goal", kind="text")], cells,
+                 caption)
+
+
+def budget_curves(rows: Iterable[QualityRow], methods: Sequence[str]) -> dict[str, Curve]:
+    """Each method's quality against the evaluations it was given, from its rows.
+
+    Parameters
+    ----------
+    rows : iterable of QualityRow
+        Rows of one problem and one scale, at any budgets (several files may be joined,
+        if they share the reference and scale).
+    methods : sequence of str
+        The methods to keep (:attr:`QualityRow.method`), in this order; others are left out.
+
+    Returns
+    -------
+    dict of str to Curve
+        Per method found: its evaluations, rising, and its HV shortfall and IGD+ there, as
+        arrays of one "seed" (the medians of a set of seeds, or the single run's).
+
+    Examples
+    --------
+    >>> rows = [QualityRow("explore @ 1,000", 1000, 9, 0.9, 0.1, 0.02),
+    ...         QualityRow("explore @ 100", 100, 5, 0.7, 0.3, 0.05)]
+    >>> n, sf, igd = budget_curves(rows, ["explore", "SCM"])["explore"]
+    >>> n.tolist(), sf.tolist(), igd.tolist()
+    ([100, 1000], [[0.3, 0.1]], [[0.05, 0.02]])
+    """
+    by: dict[str, dict[int, QualityRow]] = {m: {} for m in methods}
+    for r in rows:
+        if r.method in by:
+            by[r.method][r.n_evaluations] = r
+    out = {}
+    for m, at in by.items():
+        if at:
+            n = np.array(sorted(at))
+            out[m] = (n, np.array([[at[k].shortfall for k in n]]),
+                      np.array([[at[k].igd for k in n]]))
+    return out
+
+
+__all__ = ["ablation_table", "budget_curves", "explore_table", "goal_table", "phases_table"]
