@@ -172,7 +172,7 @@ def bound_sect42(args: argparse.Namespace) -> None:
     from scmpaper.cellmapping.pareto import nondominated
 
     problem = pid_oscillator()
-    _, ys = _yardstick("sect42", problem)
+    ref, ys = _yardstick("sect42", problem)
     lo, hi = problem.bounds[:, 0], problem.bounds[:, 1]
 
     def face(axis: int, n1: int, n2: int) -> np.ndarray:
@@ -184,7 +184,7 @@ def bound_sect42(args: argparse.Namespace) -> None:
         return X
 
     rows = []
-    for n in (60, 90, 130, 190):
+    for n in (60, 90, 130, 190, 368):  # 368: 156,518 designs, the paper's budget
         X = np.concatenate([face(0, n, int(0.6 * n)), face(2, int(0.8 * n), int(0.7 * n))])
         q = ys.score(problem.evaluate(X)).region
         rows.append(["uniform lattices on both faces", X.shape[0], q.shortfall, q.igd_plus])
@@ -202,6 +202,15 @@ def bound_sect42(args: argparse.Namespace) -> None:
     print("\nSect. 4.2: designs placed on the front's two faces, scored in the region")
     print(Table([Column("sampler", kind="text"), Column("points", fmt=",d"),
                  Column("HV shortfall", fmt=".3e"), Column("IGD+", fmt=".3e")], rows))
+    if args.data:
+        path = Path(args.data) / "explore_sect42_bound.csv"
+        save_table(path, ["n_points", "shortfall", "igd"],
+                   np.array([r[1:] for r in rows], dtype=float),
+                   {"problem": problem.name, "names": [r[0] for r in rows],
+                    "reference": ref.describe(), "region": ys.region.describe(),
+                    "date": datetime.date.today().isoformat(),
+                    "regenerate": "python bench/bench_explore.py --bound"}, digits=6)
+        print(f"written {path}")
 
 
 def main() -> None:
