@@ -19,7 +19,8 @@
 # *In one line:* Does a genetic algorithm really miss what cell mapping finds? Both
 # paper examples solved again by SCM, by SCM followed by a continuous descent phase, and
 # by NSGA-II and MOEA/D (10 seeds each) with the same number of objective evaluations,
-# all scored against reference fronts that none of them built.
+# all scored against reference fronts that none of them built; then the project's
+# budgeted cell mapping, `explore`, against the same baselines and references.
 #
 # The paper (Hernández et al. 2013) shows what the simple cell mapping (SCM) method
 # finds, but compares it with nothing; the usual tool for a three-objective design
@@ -103,11 +104,14 @@ import textwrap
 import matplotlib.pyplot as plt
 from IPython.display import display
 
-from scmpaper.app.results import data_path, load_table
+import scmpaper
+from scmpaper.app.problem_files import load_spec
+from scmpaper.app.results import DATA, data_path, load_table
 from scmpaper.cellmapping import hybrid
 from scmpaper.evaluation import baseline
 from scmpaper.evaluation.quality import SCALES
 from scmpaper.paper import comparison_tables as tables
+from scmpaper.paper import explore_tables
 from scmpaper.paper.table import Column, Table
 from scmpaper.problems import lqr_foptd, pid_oscillator
 from scmpaper.show import comparison_figures
@@ -224,10 +228,255 @@ tables.lead_table({f"{problem}, {n:,} evaluations, {scale}": (rows[scale], OURS)
                    for scale in SCALES})
 
 # %% [markdown]
+# ## explore: cell mapping sized by a budget
+#
+# `scmpaper.explore(problem, budget=N)` is the project's budgeted cell mapping, built
+# on the diagnosis above; `scmpaper.solve` stays the paper's method. From the budget it
+# chooses a first grid, then spends the rest on four parts, each found from the
+# objective values rather than declared:
+#
+# * **strata**: a kept cell on a face of the box seeds a cell grid *on* that face (and
+#   on the edges where faces meet), whose centres lie exactly on it — where the Pareto
+#   sets of Sect. 4.2 and of the DC motor largely are, and where no centre of a grid of
+#   the box ever lands;
+# * **the scale quotient**: a detector of directions along which the objectives do not
+#   change; on Sect. 4.1 it finds the weights' scale invariance, and the search runs on
+#   the ratios $(Q_1/R, Q_2/R)$;
+# * **conservative deletion with recovery**: a cell is kept while it may hold a Pareto
+#   point (several test points, a margin from its Jacobian), and the neighbours of kept
+#   cells are looked at again each round;
+# * **continuation**: a walk along the front from the kept cells, one step at a set
+#   spacing in normalised objectives, the Fliege–Svaiter descent as corrector, then
+#   restarts from the largest gaps;
+#
+# and it searches on tie-free surrogates of plateaus (the signed overshoot for
+# $M_p = 0$), reporting the true objectives. Every evaluation is counted, finite
+# differences included, and `n_evaluations` never exceeds the budget.
+#
+# **The comparison** is the one above: the held-out `"full"` references, the region of
+# interest (the full range beside it), HV shortfall and thinned IGD+, NSGA-II and MOEA/D
+# archives with the same evaluations. explore runs once per case (it is deterministic)
+# with its defaults, at the budget of SCM + descent's files for Sect. 4.1 (7,019), the
+# paper's 157,003 for Sect. 4.2, notebook 05's 18,441 for the DC motor, and at a tenth
+# of each. The baselines' 10 seeds per case take too long for a book build;
+# `bench/bench_explore.py` writes the scores to `data/explore_<problem>.csv` (the
+# command is each file's `regenerate` line), with explore without each of its parts
+# beside it (`--ablation`). The files are read here; explore's runs at the two budgets
+# of this notebook are made live further down.
+
+# %%
+EXPLORE = {"Sect. 4.1": ("explore_sect41",),
+           "Sect. 4.2": ("explore_sect42_tenth", "explore_sect42_full"),
+           "DC motor": ("explore_dcmotor",)}
+explored = {}  # per problem: budgets, the goal's IGD+ factor, the rows of each scale
+for problem, names in EXPLORE.items():
+    budgets, rows = [], {scale: [] for scale in SCALES}
+    for name in names:
+        meta, columns, values = load_table(DATA / f"{name}.csv")
+        budgets += meta["budgets"]
+        for scale, scale_rows in tables.rows_from_values(meta, columns, values).items():
+            rows[scale] += scale_rows
+        same = all(meta["reference"] == m["reference"] for (p, _), (m, _) in
+                   comparisons.items() if p == problem)
+        print(textwrap.fill(f"{name}.csv: {meta['date']}, seeds {meta['seeds']}; the "
+                            f"reference of the comparison files above: {same}; "
+                            f"{meta['regenerate']}", 78, break_on_hyphens=False))
+    explored[problem] = sorted(budgets), meta["igd_goal"], rows
+
+# %% [markdown]
+# ### The goal, case by case
+#
+# The goal the project set for explore: at equal evaluations, an **HV
+# shortfall below the best baseline's median** (factor below 1) **and a thinned IGD+ at
+# most a quarter of it** on Sect. 4.1 and 4.2 (at most half on the DC motor), at both
+# budgets. The best baseline is the one with the smaller median shortfall; its median
+# [IQR] over the seeds is shown.
+
+# %%
+for scale in SCALES:
+    cases = {}
+    for problem, (budgets, factor, rows) in explored.items():
+        for budget in budgets:
+            at = [r for r in rows[scale] if r.name.endswith(f"@ {budget:,}")]
+            cases[f"{problem}, {budget:,}"] = (at, f"explore @ {budget:,}", factor)
+    goal = explore_tables.goal_table(
+        cases, f"{scale}: explore against the best baseline's median")
+    display(goal.select(range(6)), goal.select([0, 1, 6, 7, 8, 9]))
+
+# %% [markdown]
+# **The goal holds on Sect. 4.1 only**, at both budgets. explore leads NSGA-II on Sect.
+# 4.2 by about half, not by the quarter asked, and loses the DC motor's hypervolume at
+# its full budget. In the region of interest:
+#
+# * **Sect. 4.1**: explore's HV shortfall and IGD+ are 0.15 and 0.15 times NSGA-II's
+#   median at 7,019 evaluations (1.171e-04 against 7.983e-04; 4.994e-05 against
+#   3.405e-04), and 0.08 and 0.07 times at 702: within the quarter. The scale quotient
+#   turns the three weights into the two ratios that decide the design, and the walk
+#   along the front does the rest.
+# * **Sect. 4.2**: explore leads NSGA-II on both indicators at both budgets, but its
+#   IGD+ is about half of NSGA-II's, not a quarter: at the paper's 157,003 evaluations
+#   (10 seeds of each baseline) its shortfall is 0.49 and its IGD+ 0.52 times NSGA-II's
+#   median (3.389e-04 against 6.942e-04 [6.0e-05]; 2.857e-04 against 5.500e-04
+#   [2.0e-05]); at 15,700, 0.65 and 0.55 times. How far the quarter is is measured
+#   below: it lies beyond what a uniform lattice of the whole budget on the front's two
+#   faces reaches.
+# * **The DC motor**: at 18,441 evaluations NSGA-II has the larger hypervolume:
+#   explore's shortfall is 1.19 times its median (2.206e-02 against 1.857e-02
+#   [1.7e-03]), while its IGD+ is 0.75 times (5.373e-03 against 7.161e-03): explore's
+#   front lies closer to the reference on average but covers less of it. At 1,844
+#   explore leads on both, 0.84 and 0.84 times, not by the half asked. Its front lies
+#   mostly inside the box: at 18,441 the strata spend 3,290 evaluations and put 12
+#   designs on the final front, the walk 11,378 and 3,511 designs (the phases further
+#   down). Which part of the front it misses is not measured here.
+#
+# Over the full range the order of Sect. 4.2 changes, as for SCM + descent above:
+# MOEA/D has the smaller median shortfall there; explore's is 1.80 times it at 15,700
+# (it loses) and 0.99 times at 157,003 (a tie, inside MOEA/D's IQR), while its IGD+ is
+# 0.18 and 0.07 times MOEA/D's; by the letter of the goal it holds there at 157,003.
+# The DC motor's factors over the full range are close to the region's (1.33 and 0.76
+# at 18,441).
+
+# %% [markdown]
+# ### Quality per evaluation
+#
+# Each method's median, in the region of interest, at every budget it was run at here:
+# explore and the baselines from the files just read, SCM and SCM + descent (and the
+# baselines at their budgets) from the comparison files above — the same reference and
+# scale, as the line above each file says. Both axes are logarithmic; lower is better.
+
+# %%
+METHODS = ("explore", "SCM + descent", "SCM", "NSGA-II", "MOEA/D")
+panels = {}
+for problem, (_, _, rows) in explored.items():
+    joined = rows["region"] + [r for (p, _), (_, rs) in comparisons.items()
+                               if p == problem for r in rs["region"]]
+    panels[problem] = explore_tables.budget_curves(joined, METHODS)
+fig = comparison_figures.quality_by_budget(
+    panels, "Region of interest: median over the seeds", emphasis="explore")
+plt.show()
+
+# %% [markdown]
+# On Sect. 4.1 and 4.2 explore's line lies below every other method's at each of its
+# budgets, but more evaluations still buy the baselines more: on Sect. 4.1 NSGA-II at
+# 49,852 evaluations (shortfall 6.864e-05, IGD+ 2.957e-05) is ahead of explore at 7,019
+# (1.171e-04, 4.994e-05). On Sect. 4.2 explore at 157,003 is ahead of NSGA-II and SCM +
+# descent at 380,958 (shortfall 3.389e-04 against 4.074e-04 and 4.049e-04; IGD+
+# 2.857e-04 against 3.532e-04 and 3.192e-04). On the DC motor the lines of explore and
+# NSGA-II cross in hypervolume between the two budgets.
+
+# %% [markdown]
+# ### What each part buys
+#
+# explore without its strata, without conservative deletion and recovery, and without
+# the continuation, at the same budgets (the evaluations of a part switched off go to
+# the parts left), in the region of interest; the last two columns are each variant's
+# factor over the full method's (above 1: the part helps).
+
+# %%
+VARIANTS = ("explore", "without strata", "without recovery", "without continuation")
+ablation = explore_tables.ablation_table({
+    f"{problem}, {budget:,}": {
+        r.method: r.quality for r in rows["region"]
+        if r.name.endswith(f"@ {budget:,}") and r.method in VARIANTS}
+    for problem, (budgets, _, rows) in explored.items() for budget in budgets})
+display(ablation)
+
+# %% [markdown]
+# What a part buys depends on the problem:
+#
+# * **The continuation** helps everywhere: without it the shortfall is 1.32 to 2.80
+#   times explore's (Sect. 4.1 at 702 and the DC motor at 18,441).
+# * **The strata** carry Sect. 4.1 (2.06 and 2.65 times without them; there they are
+#   the faces of the quotient's box) and the DC motor (3.71 and 6.60). On Sect. 4.2,
+#   whose Pareto set lies on two faces, they *cost*: without them the shortfall is 0.82
+#   times explore's at 15,700 and 0.90 at 157,003, the IGD+ 1.00 and 0.97 — the walk,
+#   which keeps to the bounds of the box, reaches the faces itself, and does more with
+#   the face grids' evaluations.
+# * **Conservative deletion with recovery** changes nothing on Sect. 4.1, helps on the
+#   DC motor at 1,844 (1.26 on the shortfall, 0.97 on IGD+) and hardly at 18,441
+#   (1.02), and costs on Sect. 4.2: without it the shortfall is 0.78 times explore's at
+#   15,700 and 0.80 at 157,003.
+#
+# On Sect. 4.2, then, explore's defaults are not its best variant: without recovery its
+# shortfall at 157,003 would be 2.695e-04 instead of 3.389e-04, still short of a
+# quarter of NSGA-II's IGD+ (its IGD+ 2.783e-04 against NSGA-II's 5.500e-04). The
+# factors above are the defaults', the method as it is shipped.
+
+# %% [markdown]
+# ### What placing every evaluation on Sect. 4.2's front would reach
+#
+# Sect. 4.2's Pareto set lies on two faces of the box, $k_p = 50$ and $k_d = 2$
+# (notebook 03). `bench/bench_explore.py --bound` scores, on the same reference and
+# region, designs placed on those two faces *without spending a single evaluation on
+# finding them*: uniform lattices on both faces, by their number of designs, and an
+# oracle that evaluates a fine lattice (not counted) and keeps one design per box of
+# the yardstick's own normalised objectives. The largest lattice has as many designs as
+# the paper's budget.
+
+# %%
+meta, columns, values = load_table(DATA / "explore_sect42_bound.csv")
+same = meta["reference"] == comparisons["Sect. 4.2", 58_083][0]["reference"]
+print(textwrap.fill(f"explore_sect42_bound.csv: {meta['date']}; the reference of the "
+                    f"files above: {same}; {meta['regenerate']}", 78,
+                    break_on_hyphens=False))
+display(Table([Column("designs on the faces", kind="text"),
+               Column("designs", fmt=",.0f"), Column("HV shortfall", fmt=".3e"),
+               Column("IGD+ (thinned)", fmt=".3e")],
+              [[name, *v] for name, v in zip(meta["names"], values, strict=True)],
+              caption="Sect. 4.2, region of interest"))
+n, sf, igd = max((v for name, v in zip(meta["names"], values, strict=True)
+                  if name.startswith("uniform")), key=lambda v: v[0])
+for r in explored["Sect. 4.2"][2]["region"]:
+    if r.name.endswith("@ 157,003") and r.method in ("explore", "NSGA-II"):
+        print(f"the lattice of {n:,.0f} designs over {r.method}'s "
+              f"{'median ' if r.seeded else ''}at 157,003: shortfall "
+              f"{sf / r.shortfall:.2f}, IGD+ {igd / r.igd:.2f}")
+
+# %% [markdown]
+# **How far the quarter is on Sect. 4.2.** The 156,518 designs of the two lattices —
+# about the paper's budget, every one of them *on* the faces that hold the Pareto set,
+# none spent on finding them — have an HV shortfall 0.46 times and an IGD+ 0.60 times
+# NSGA-II's median at 157,003: a quarter of NSGA-II's IGD+ is well below what the whole
+# budget reaches on this yardstick when it is placed on the front uniformly. explore,
+# which has to find the faces first, is level with that lattice: the lattice's
+# shortfall is 0.93 times explore's and its IGD+ 1.16 times. The oracle, which spreads
+# its designs evenly in the yardstick's own scale, reaches a smaller IGD+ than a lattice
+# of about its size (5.906e-04 with 20,964 designs against 9.583e-04 with 19,604), so a
+# better placement than uniform exists; its table stops at 20,964 designs, and how far
+# an even spread of the whole budget would go is not measured here.
+
+# %% [markdown]
+# ### explore here
+#
+# explore's runs at Sect. 4.1's 7,019 evaluations, at Sect. 4.2's tenth (15,700) and
+# at the DC motor's 18,441, made again here: the runs are deterministic, so they use
+# the evaluations of the files' rows. Then its run at the 58,083 evaluations of this
+# notebook's Sect. 4.2 SCM + descent, for the fronts below. What each phase spent, and
+# how many designs of the final front it evaluated:
+
+# %%
+dc_motor = load_spec(DATA.parent / "examples" / "dc_motor.toml").problem
+live = {"Sect. 4.1, 7,019": (lqr, 7_019), "Sect. 4.2, 15,700": (pid, 15_700),
+        "DC motor, 18,441": (dc_motor, 18_441),
+        f"Sect. 4.2, {scm42.n_evaluations:,}": (pid, scm42.n_evaluations)}
+live = {case: scmpaper.explore(problem, budget, progress=False)
+        for case, (problem, budget) in live.items()}
+for case, run in list(live.items())[:3]:
+    problem, budget = case.split(", ")
+    row = next(r for r in explored[problem][2]["region"]
+               if r.name == f"explore @ {budget}")
+    print(f"{case}: explore here {run.n_evaluations:,} evaluations; the file's row "
+          f"{row.n_evaluations:,}")
+phases = explore_tables.phases_table(live)
+display(phases.select([0, 1, 3, 5, 7, 9], "evaluations, by phase"),
+        phases.select([0, 2, 4, 6, 8, 10], "designs of the final front, by phase"))
+
+# %% [markdown]
 # ## The fronts side by side, zoomed on the fine structure
 #
-# The $t_p$–$e_{IAE}$ projection at small $t_p$: SCM, SCM + descent, and NSGA-II seed 0
-# (its archive, run here with the tables' budget, population and seed).
+# The $t_p$–$e_{IAE}$ projection at small $t_p$: SCM, SCM + descent, NSGA-II seed 0 (its
+# archive, run here with the tables' budget, population and seed) and explore (its run
+# of the phases table above), all four with the same budget.
 
 # %%
 nsga41 = baseline.run_moea(lqr, "nsga2", scm41.n_evaluations, 0, pop_size=100,
@@ -236,12 +485,14 @@ nsga42 = baseline.run_moea(pid, "nsga2", scm42.n_evaluations, 0, n_history=1,
                            pop_size=max(100, int(round(scm42.n_evaluations / 150, -2))),
                            constraint=False)[1]
 fig = comparison_figures.fronts_side_by_side(
-    None, {"SCM": scm41.scm.pareto_front, OURS: scm41.F, "NSGA-II seed 0": nsga41},
+    None, {"SCM": scm41.scm.pareto_front, OURS: scm41.F, "NSGA-II seed 0": nsga41,
+           "explore": live["Sect. 4.1, 7,019"].pareto_front},
     (0.82, 1.23), (0.640, 0.675), "Sect. 4.1: t_p vs e_IAE, t_p <= 1.2 s")
 plt.show()
 fig = comparison_figures.fronts_side_by_side(
     None, {"SCM + 3x3x3": scm42.scm.pareto_front, OURS: scm42.F,
-           "NSGA-II seed 0": nsga42},
+           "NSGA-II seed 0": nsga42,
+           "explore": live[f"Sect. 4.2, {scm42.n_evaluations:,}"].pareto_front},
     (0.093, 0.115), (0.044, 0.10), "Sect. 4.2: t_p vs e_IAE, t_p <= 0.115 s")
 plt.show()
 
@@ -308,3 +559,15 @@ plt.show()
 # nowhere in Sect. 4.1 (7,019 and 49,852 evaluations), at 58,083 in Sect. 4.2 nor in the
 # DC motor; at the paper's own resolution with the descent added (380,958) it draws
 # level with NSGA-II's hypervolume and passes its IGD+ by a tenth.
+#
+# **explore**, the project's budgeted cell mapping, on the same references and in the
+# same region, leads where SCM + descent does not, though not everywhere by the margin
+# the project set for it. On Sect. 4.1 it meets that margin: its shortfall and IGD+ are
+# 0.15 and 0.15 times NSGA-II's median at 7,019 evaluations, 0.08 and 0.07 at 702. On
+# Sect. 4.2 it leads NSGA-II by about half (0.49 and 0.52 at the paper's 157,003, with
+# 10 seeds of each baseline; 0.65 and 0.55 at 15,700), not by the quarter asked, which
+# lies below what a uniform lattice of the whole budget on the front's two faces
+# reaches (0.46 and 0.60 times NSGA-II's median); there its recovery and its face grids
+# cost more than they buy. On the DC motor NSGA-II keeps the larger hypervolume at
+# 18,441 evaluations (explore's shortfall 1.19 times its median, its IGD+ 0.75 times);
+# at 1,844 explore leads on both by 0.84 and 0.84, not by half.

@@ -53,10 +53,13 @@ def quality_curves(ax_hv: Axes, ax_igd: Axes, curves: Mapping[tuple[str, str, st
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("objective evaluations")
-        # ticks at the budgets drawn, and at 1, 2 and 5 times the powers of ten
+        # ticks at the budgets drawn; on y at 1, 2 and 5 times the powers of ten, fewer
+        # over many decades
         ax.set_xticks(budgets, [_count(b) for b in budgets])
         ax.xaxis.set_minor_locator(NullLocator())
-        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        decades = np.log10(np.divide(*ax.get_ylim()[::-1]))
+        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0) if decades < 2 else
+                                              (1.0, 3.0) if decades < 3.5 else (1.0,)))
         ax.yaxis.set_major_formatter(FuncFormatter(_power))
         ax.yaxis.set_minor_formatter(NullFormatter())
 
