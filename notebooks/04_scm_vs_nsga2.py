@@ -304,9 +304,9 @@ for scale in SCALES:
     display(goal.select(range(6)), goal.select([0, 1, 6, 7, 8, 9]))
 
 # %% [markdown]
-# **The goal holds on Sect. 4.1 only**, at both budgets. explore leads NSGA-II on Sect.
-# 4.2 by about half, not by the quarter asked, and loses the DC motor's hypervolume at
-# its full budget. In the region of interest:
+# **In the region of interest the goal holds on Sect. 4.1 only**, at both budgets.
+# explore leads NSGA-II on Sect. 4.2 by about half, not by the quarter asked, and loses
+# the DC motor's hypervolume at its full budget:
 #
 # * **Sect. 4.1**: explore's HV shortfall and IGD+ are 0.15 and 0.15 times NSGA-II's
 #   median at 7,019 evaluations (1.171e-04 against 7.983e-04; 4.994e-05 against

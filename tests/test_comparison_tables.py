@@ -45,7 +45,8 @@ def test_the_goal_judges_both_indicators_against_the_baseline_with_the_smaller_s
     # (lead_table would take B for IGD+), so ours' IGD+ factor is 2.0e-5 / 4.0e-5 = 0.5
     rows = _rows()
     (row,) = goal_table({"case": (rows, "ours", 0.5)}).rows
-    assert row[1] == "A (10 seeds)" and row[6] == pytest.approx(2.0) and row[7] == pytest.approx(0.5)
+    assert row[1] == "A (10 seeds)"
+    assert row[6] == pytest.approx(2.0) and row[7] == pytest.approx(0.5)
     assert row[-1] == "does not hold"  # its shortfall is twice A's
     rows[0] = QualityRow.single("ours", 100, Quality(0.9996, 4.0e-4, 2.0e-5, 50))
     (row,) = goal_table({"case": (rows, "ours", 0.5)}).rows
