@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from ..evaluation.campaign import Curve
 from ..evaluation.quality import Quality, median_iqr
-from ..show.comparison_figures import Curve
 from .comparison_tables import QualityRow
 from .table import Column, Table
 

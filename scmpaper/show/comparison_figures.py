@@ -16,10 +16,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
+from ..evaluation.campaign import Curve
 from .style import WIDTH, readable
-
-#: A curve: evaluations (c,), HV shortfalls (seeds, c) and IGD+ (seeds, c).
-Curve = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def quality_curves(ax_hv: Axes, ax_igd: Axes, curves: Mapping[tuple[str, str, str], Curve],
