@@ -52,6 +52,7 @@ from scmpaper.app.results import save_table
 from scmpaper.evaluation import cache, campaign
 from scmpaper.paper import (
     comparison_tables,
+    explore_tables,
     lqr_foptd,
     oscillator_gains,
     pid_oscillator,
@@ -91,8 +92,8 @@ def _yardstick(name: str, problem):
     return ref, yardsticks.yardstick(ref, recipe)
 
 
-def compare(name: str, args: argparse.Namespace) -> list[list]:
-    """One problem at both budgets; returns the verdict rows."""
+def compare(name: str, args: argparse.Namespace) -> dict:
+    """One problem at both budgets; returns its cases for :func:`explore_tables.goal_table`."""
     build, constraint, full, _ = SETUPS[name]
     problem = build()
     ref, ys = _yardstick(name, problem)
@@ -112,7 +113,7 @@ def compare(name: str, args: argparse.Namespace) -> list[list]:
                             **settings[budget][alg])
     scores = runs.quality({f"{name}-{b}": ys for b in budgets})
     outcomes = runs.outcomes()
-    verdicts, by_scale = [], {"region": [], "full range": []}
+    verdicts, by_scale = {}, {"region": [], "full range": []}
     for budget in budgets:
         print(f"\n--- {budget:,} evaluations a run; load average {os.getloadavg()[0]:.2f}")
         ours = {}
@@ -136,12 +137,7 @@ def compare(name: str, args: argparse.Namespace) -> list[list]:
             print(comparison_tables.quality_table(rows, f"{scale}, {budget:,} evaluations",
                                                   seconds=True))
             by_scale[scale] += rows
-            mine = rows[0]  # explore itself
-            best = min(rows[len(ours):], key=lambda r: r.shortfall)  # the goal's baseline
-            hv_ratio, igd_ratio = mine.shortfall / best.shortfall, mine.igd / best.igd
-            ok = hv_ratio < 1 and igd_ratio <= IGD_GOAL[name]
-            verdicts.append([name, budget, scale, best.name.split(" pop")[0], hv_ratio,
-                             igd_ratio, IGD_GOAL[name], "holds" if ok else "does not hold"])
+            verdicts[f"{name} {budget:,} {scale}"] = (rows, rows[0].name, IGD_GOAL[name])
     if args.data:
         columns, values, meta = comparison_tables.rows_to_values(by_scale)
         tail = "" if args.level == "both" else f"_{args.level}"
@@ -182,7 +178,7 @@ def bound_sect42(args: argparse.Namespace) -> None:
     from scmpaper.cellmapping.pareto import nondominated
 
     problem = pid_oscillator()
-    _, ys = _yardstick("sect42", problem)
+    ref, ys = _yardstick("sect42", problem)
     lo, hi = problem.bounds[:, 0], problem.bounds[:, 1]
 
     def face(axis: int, n1: int, n2: int) -> np.ndarray:
@@ -194,7 +190,7 @@ def bound_sect42(args: argparse.Namespace) -> None:
         return X
 
     rows = []
-    for n in (60, 90, 130, 190):
+    for n in (60, 90, 130, 190, 368):  # 368: 156,518 designs, the paper's budget
         X = np.concatenate([face(0, n, int(0.6 * n)), face(2, int(0.8 * n), int(0.7 * n))])
         q = ys.score(problem.evaluate(X)).region
         rows.append(["uniform lattices on both faces", X.shape[0], q.shortfall, q.igd_plus])
@@ -212,6 +208,15 @@ def bound_sect42(args: argparse.Namespace) -> None:
     print("\nSect. 4.2: designs placed on the front's two faces, scored in the region")
     print(Table([Column("sampler", kind="text"), Column("points", fmt=",d"),
                  Column("HV shortfall", fmt=".3e"), Column("IGD+", fmt=".3e")], rows))
+    if args.data:
+        path = Path(args.data) / "explore_sect42_bound.csv"
+        save_table(path, ["n_points", "shortfall", "igd"],
+                   np.array([r[1:] for r in rows], dtype=float),
+                   {"problem": problem.name, "names": [r[0] for r in rows],
+                    "reference": ref.describe(), "region": ys.region.describe(),
+                    "date": datetime.date.today().isoformat(),
+                    "regenerate": "python bench/bench_explore.py --bound"}, digits=6)
+        print(f"written {path}")
 
 
 def main() -> None:
@@ -239,17 +244,14 @@ def main() -> None:
     if args.bound:
         bound_sect42(args)
         return
-    verdicts = []
+    verdicts = {}
     for name in args.problem or list(SETUPS):
-        verdicts += compare(name, args)
-    print("\nThe goal (it rests on the region scale; the full range beside it): explore's HV "
-          "shortfall below the best baseline's median (ratio < 1), its IGD+ at most the "
-          "factor given of that baseline's median")
-    print(Table([Column("problem", kind="text"), Column("budget", fmt=",d"),
-                 Column("scale", kind="text"),
-                 Column("best baseline", kind="text"), Column("shortfall ratio", fmt=".2f"),
-                 Column("IGD+ ratio", fmt=".2f"), Column("IGD+ goal", fmt=".2f"),
-                 Column("goal", kind="text")], verdicts))
+        verdicts |= compare(name, args)
+    print()
+    print(explore_tables.goal_table(
+        verdicts, "The goal (it rests on the region scale; the full range beside it): "
+                  "explore's HV shortfall below the best baseline's median (factor < 1), its "
+                  "IGD+ at most the goal's factor of that baseline's median"))
     print(f"wall time {time.perf_counter() - t0:.0f} s")
 
 
