@@ -191,6 +191,15 @@ def test_unstable_designs_get_inf(backend):
     assert np.all(np.isfinite(F[~unstable]))
 
 
+def against_expm(A, B, C, D, t_final, dt, backend):
+    """The objectives of the loops, and their output on a dt grid by expm with its objectives."""
+    F = objectives(continuous_batch(A, B, C, D), t_final=t_final, backend=backend)
+    m = int(round(t_final / dt)) + 1
+    t = dt * np.arange(m)
+    Y = expm_grid_output(A, B, C, D, dt, m)
+    return F, t, Y, sampled_objectives(t, Y)
+
+
 @pytest.mark.parametrize("backend", ["numpy", "compiled"])
 def test_generic_fourth_order_batch_vs_expm(backend):
     rng = np.random.default_rng(4)
@@ -200,13 +209,8 @@ def test_generic_fourth_order_batch_vs_expm(backend):
     A -= shift[:, None, None] * np.eye(s)
     B, C = rng.normal(size=(n, s)), rng.normal(size=(n, s))
     D = 0.1 * rng.normal(size=n)
-    t_final = 8.0
-    F = objectives(continuous_batch(A, B, C, D), t_final=t_final, backend=backend)
     dt = 5e-4
-    m = int(round(t_final / dt)) + 1
-    t = dt * np.arange(m)
-    Y = expm_grid_output(A, B, C, D, dt, m)
-    tp_s, mp_s, iae_s = sampled_objectives(t, Y)
+    F, t, Y, (tp_s, mp_s, iae_s) = against_expm(A, B, C, D, 8.0, dt, backend)
     # settle criterion: amplitude of the transient at t_final <= 0.5
     finite = np.all(np.isfinite(F), axis=1)
     assert finite.sum() > 40
@@ -236,13 +240,8 @@ def test_defective_matrices_use_exact_fallback(backend):
     D = np.zeros(3)
     _, V = np.linalg.eig(A)
     assert np.all(np.linalg.cond(V) > 1e6)  # the modal form is not to be trusted here
-    t_final = 15.0
-    F = objectives(continuous_batch(A, B, C, D), t_final=t_final, backend=backend)
     dt = 1e-3
-    m = int(round(t_final / dt)) + 1
-    t = dt * np.arange(m)
-    Y = expm_grid_output(A, B, C, D, dt, m)
-    tp_s, mp_s, iae_s = sampled_objectives(t, Y)
+    F, t, Y, (tp_s, mp_s, iae_s) = against_expm(A, B, C, D, 15.0, dt, backend)
     assert np.all(np.isfinite(F))
     assert np.all(np.abs(F[:, 0] - tp_s) <= dt)
     assert np.all(np.abs(F[:, 1] - mp_s) <= 1e-5)
