@@ -15,8 +15,9 @@ from .._backend import JIT
 
 # -- structure codes: the order of controllers.STRUCTURES
 PID, PID_ERROR, PIDF, PI, PD, PIDF_T, PIDF_TB, PIDF_TBC = range(8)
-# -- rows of the loop's vectors (3, S): the reference input and the two output rows
+# -- rows of the loop's vectors (VEC_ROWS, S): the reference input and the two output rows
 VEC_B, VEC_C, VEC_CU = 0, 1, 2
+VEC_ROWS = 3
 
 
 @njit(**JIT)
@@ -146,4 +147,4 @@ def closed_loop(structure, A, B, C, CA, filter_N, x, Acl, vec):
     return kp
 
 
-__all__ = ["VEC_B", "VEC_C", "VEC_CU", "closed_loop", "extra_states"]
+__all__ = ["VEC_B", "VEC_C", "VEC_CU", "VEC_ROWS", "closed_loop", "extra_states"]

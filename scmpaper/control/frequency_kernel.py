@@ -43,6 +43,11 @@ from .controllers_kernel import PD, PI, PIDF, PIDF_T
 GAIN_MARGIN, PHASE_MARGIN, M_S = 0, 1, 2
 N_FREQUENCY = 3
 
+# -- rows of the float scratch fl (FL_ROWS, max(m, s)): the loop's response on the grid
+# (real and imaginary parts) and the candidate frequencies of the sensitivity peak
+FL_RE, FL_IM, FL_CAND = 0, 1, 2
+FL_ROWS = 3
+
 # -- loop families
 CONTINUOUS_PID, DIGITAL_SHIFT = 0, 1
 
@@ -345,12 +350,12 @@ def frequency_kernel(kind, X, lc, omega, lw, Gr, Gi, need, stable, cand, out, fl
     """:func:`frequency_objectives` over a batch: out (n, N_FREQUENCY), +inf where unstable.
 
     ``stable`` (n,) from the caller's eigenvalues, ``cand`` (n, c) their frequencies; ``fl``
-    (2, m) scratch.
+    (FL_ROWS, m) scratch.
     """
     for i in range(X.shape[0]):
         if stable[i]:
             frequency_objectives(kind, X[i], lc, omega, lw, Gr, Gi, need, cand[i],
-                                 cand.shape[1], fl[0], fl[1], out[i])
+                                 cand.shape[1], fl[FL_RE], fl[FL_IM], out[i])
         else:
             for j in range(N_FREQUENCY):
                 out[i, j] = np.inf
@@ -366,12 +371,15 @@ def margins_kernel(kind, X, lc, omega, lw, Gr, Gi, cand, out, fl):
     """GM, PM (deg), w_pc, w_gc, M_s, w_s of every design (columns ``MG_*``), as
     :func:`scmpaper.control.frequency.margins` gives them (stability not checked)."""
     for i in range(X.shape[0]):
-        _grid(kind, X[i], lc, omega, Gr, Gi, fl[0], fl[1])
-        out[i, MG_GM], out[i, MG_W_PC] = _gain_margin(kind, X[i], lc, lw, fl[0], fl[1])
-        out[i, MG_PM], out[i, MG_W_GC] = _phase_margin(kind, X[i], lc, lw, fl[0], fl[1])
-        out[i, MG_M_S], out[i, MG_W_S] = _sensitivity_peak(kind, X[i], lc, omega, lw, fl[0],
-                                                          fl[1], cand[i], cand.shape[1])
+        _grid(kind, X[i], lc, omega, Gr, Gi, fl[FL_RE], fl[FL_IM])
+        out[i, MG_GM], out[i, MG_W_PC] = _gain_margin(kind, X[i], lc, lw, fl[FL_RE],
+                                                                    fl[FL_IM])
+        out[i, MG_PM], out[i, MG_W_GC] = _phase_margin(kind, X[i], lc, lw, fl[FL_RE],
+                                                                     fl[FL_IM])
+        out[i, MG_M_S], out[i, MG_W_S] = _sensitivity_peak(kind, X[i], lc, omega, lw,
+                                                          fl[FL_RE], fl[FL_IM], cand[i],
+                                                          cand.shape[1])
 
 
-__all__ = ["CONTINUOUS_PID", "DIGITAL_SHIFT", "N_FREQUENCY", "N_MARGINS", "frequency_kernel",
-           "frequency_objectives", "loop_value", "margins_kernel"]
+__all__ = ["CONTINUOUS_PID", "DIGITAL_SHIFT", "FL_ROWS", "N_FREQUENCY", "N_MARGINS",
+           "frequency_kernel", "frequency_objectives", "loop_value", "margins_kernel"]

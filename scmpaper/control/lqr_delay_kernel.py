@@ -40,7 +40,14 @@ from numba import njit
 
 from .._backend import JIT as _JIT
 from .continuous.sampled_kernel import BLOCK, abs_max, error_sums, first_at_least, settling_time
-from .frequency_kernel import DIGITAL_SHIFT, frequency_objectives
+from .frequency_kernel import (
+    DIGITAL_SHIFT,
+    FL_CAND,
+    FL_IM,
+    FL_RE,
+    FL_ROWS,
+    frequency_objectives,
+)
 from .objectives_kernel import (
     E_IAE,
     FREQUENCY_FIRST,
@@ -64,10 +71,13 @@ S_MAX = 2
 # -- entries of the integer constants ic and the float constants fc
 IC_STEPS, IC_MAX_ITER, IC_SIGNED, IC_TAIL = 0, 1, 2, 3
 FC_DT, FC_RTOL, FC_SETTLE_TOL, FC_STAB_TOL, FC_PEAK_TOL = 0, 1, 2, 3, 4
-# -- slots of the scratch ws (8, max(s + 1, 2), width): the doubling iteration's eight
-# matrices (_dare), then the DARE solution P, Gamma' P, K0 and Phi - Gamma K0 (the last
-# also the fixed-point system of _steady_output)
-WS_P, WS_GP, WS_K0, WS_F = 2, 5, 6, 7
+# -- slots of the scratch ws (WS_SLOTS, max(s + 1, 2), width): the doubling iteration's
+# eight matrices (_dare: A, G, H, W, X = W^-1 [A, G], A X, dH and a product)...
+WS_A, WS_G, WS_H, WS_W, WS_X, WS_AX, WS_DH, WS_TMP = range(8)
+WS_SLOTS = 8
+# ... then the same slots hold the DARE solution P (H), Gamma' P, K0 and Phi - Gamma K0
+# (the last also the fixed-point system of _steady_output)
+WS_P, WS_GP, WS_K0, WS_F = WS_H, WS_AX, WS_DH, WS_TMP
 
 
 @njit(**_JIT)
@@ -108,19 +118,20 @@ def _solve(W, Y, s, m, piv):
 
 @njit(**_JIT)
 def _dare(Phi, Gam, q, r, rtol, max_iter, ws, piv):
-    """Stabilising DARE solution of (Phi, Gamma, diag(q), r) into ws[0]; False if none.
+    """Stabilising DARE solution of (Phi, Gamma, diag(q), r) into ``ws[WS_P]``; False if none.
 
-    ws has shape (8, s, 2 s): A, G, H, W, X, AX, dH and a scratch slot.
+    ws has shape (WS_SLOTS, s, 2 s): the slots ``WS_A`` ... ``WS_TMP``. (Over a screen: one
+    doubling step, written out as the numpy path's products in its order.)
     """
     s = Phi.shape[0]
-    A = ws[0, :, :s]
-    G = ws[1, :, :s]
-    H = ws[2, :, :s]
-    W = ws[3, :, :s]
-    X = ws[4]
-    AX = ws[5]
-    dH = ws[6, :, :s]
-    T = ws[7, :, :s]
+    A = ws[WS_A, :, :s]
+    G = ws[WS_G, :, :s]
+    H = ws[WS_H, :, :s]
+    W = ws[WS_W, :, :s]
+    X = ws[WS_X]
+    AX = ws[WS_AX]
+    dH = ws[WS_DH, :, :s]
+    T = ws[WS_TMP, :, :s]
     for i in range(s):
         for j in range(s):
             A[i, j] = Phi[i, j]
@@ -480,7 +491,7 @@ def _design(Phi, Gam, E, Cx, M, x, ic, fc, need, w, v, lc, omega, lw, Gr, Gi,
         for j in range(N_OBJECTIVES):
             vals[j] = np.inf
         return True
-    n_cand = _pole_frequencies(F, s, dt, fl[2])
+    n_cand = _pole_frequencies(F, s, dt, fl[FL_CAND])
     peak, err_sum, err_last, worst = _loop2(Phi, Gam, E, Cx, K, s, N, n_steps, ic[IC_TAIL],
                                             vbuf, ys, us)
     if not (worst <= fc[FC_SETTLE_TOL] and math.isfinite(err_sum)):
@@ -493,7 +504,7 @@ def _design(Phi, Gam, E, Cx, M, x, ic, fc, need, w, v, lc, omega, lw, Gr, Gi,
         _sampled(us, n_steps, dt, yss, need, w, v, Y, vals)
     if wanted(need, FREQUENCY_FIRST, N_FREQUENCY):
         frequency_objectives(DIGITAL_SHIFT, K, lc, omega, lw, Gr, Gi, need[FREQUENCY_FIRST:],
-                             fl[2], n_cand, fl[0], fl[1], vals[FREQUENCY_FIRST:])
+                             fl[FL_CAND], n_cand, fl[FL_RE], fl[FL_IM], vals[FREQUENCY_FIRST:])
     return True
 
 
@@ -544,9 +555,9 @@ def workspace(s: int, n_steps: int, S: int, m: int) -> tuple[np.ndarray, ...]:
     width = 2 * (s + 1)
     nb = -(-(n_steps + 1) // BLOCK)
     Y = np.zeros((nb, BLOCK))
-    return (np.zeros((8, max(s + 1, 2), width)), np.zeros(s + 1, dtype=np.int64),
+    return (np.zeros((WS_SLOTS, max(s + 1, 2), width)), np.zeros(s + 1, dtype=np.int64),
             np.zeros(S - s + n_steps + 1), np.zeros(n_steps + 1), Y, Y.reshape(-1),
-            np.zeros((3, max(m, S))), np.zeros(N_OBJECTIVES))
+            np.zeros((FL_ROWS, max(m, S))), np.zeros(N_OBJECTIVES))
 
 
 __all__ = ["S_MAX", "lqr_delay_objectives", "workspace"]

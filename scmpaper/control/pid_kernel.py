@@ -29,7 +29,7 @@ from .continuous.modal_kernel import UNSTABLE, UNTRUSTED, WS_IM, loop_modes
 from .continuous.sampled_kernel import sampled_objectives
 from .continuous.tolerances import COND_COMPILED, STAB_TOL
 from .controllers_kernel import VEC_B, VEC_C, VEC_CU, closed_loop
-from .frequency_kernel import CONTINUOUS_PID, frequency_objectives
+from .frequency_kernel import CONTINUOUS_PID, FL_CAND, FL_IM, FL_RE, frequency_objectives
 from .objectives_kernel import (
     EXACT_FIRST,
     FREQUENCY_FIRST,
@@ -87,7 +87,7 @@ def pid_objectives(X, Ap, Bp, Cp, CA, ic, fc, need, cols, w, v, lc, omega, lw, G
     S = Acl.shape[0]
     with_u = need[U_MAX] != 0
     freq = wanted(need, FREQUENCY_FIRST, N_FREQUENCY)
-    cand = fl[2]
+    cand = fl[FL_CAND]
     for i in range(X.shape[0]):
         x = X[i]
         du = closed_loop(ic[IC_STRUCTURE], Ap, Bp, Cp, CA, fc[FC_FILTER_N], x, Acl, vec)
@@ -110,7 +110,7 @@ def pid_objectives(X, Ap, Bp, Cp, CA, ic, fc, need, cols, w, v, lc, omega, lw, G
             for j in range(S):
                 cand[j] = abs(ws[WS_IM, j])
             frequency_objectives(CONTINUOUS_PID, x, lc, omega, lw, Gr, Gi,
-                                 need[FREQUENCY_FIRST:], cand, S, fl[0], fl[1],
+                                 need[FREQUENCY_FIRST:], cand, S, fl[FL_RE], fl[FL_IM],
                                  vals[FREQUENCY_FIRST:])
         row(vals, cols, out[i])
 

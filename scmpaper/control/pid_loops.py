@@ -405,12 +405,15 @@ class PIDLoops:
 
     def _scratch(self) -> tuple[np.ndarray, ...]:
         """One thread's buffers for :func:`.pid_kernel.pid_objectives`."""
+        from . import controllers_kernel, frequency_kernel, objectives_kernel
         from .continuous import exact_kernel, modal_kernel, sampled_kernel
 
         S = self.n_states
-        return (np.zeros((S, S)), np.zeros((3, S)), *modal_kernel.workspace(S),
-                *exact_kernel.workspace(S), *sampled_kernel.workspace(S, self.n_samples),
-                np.zeros((3, max(S, self.omega.size))), np.zeros(11))
+        return (np.zeros((S, S)), np.zeros((controllers_kernel.VEC_ROWS, S)),
+                *modal_kernel.workspace(S), *exact_kernel.workspace(S),
+                *sampled_kernel.workspace(S, self.n_samples),
+                np.zeros((frequency_kernel.FL_ROWS, max(S, self.omega.size))),
+                np.zeros(objectives_kernel.N_OBJECTIVES))
 
 
 def _kernel_order() -> int:

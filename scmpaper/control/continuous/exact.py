@@ -37,7 +37,7 @@ from ..._checks import positive
 from ..overshoot import apply as apply_overshoot
 from ..overshoot import check as check_overshoot
 from .modal import as_batch, as_reference, modal_decomposition, stable_poles
-from .response import _augmented
+from .response import augmented_matrix
 from .tolerances import (
     MAX_ITER,
     MAX_POINTS,
@@ -109,7 +109,7 @@ class _ExpmEval:
     """
 
     def __init__(self, A, B, C, D, r) -> None:
-        self.N = _augmented(A, B)
+        self.N = augmented_matrix(A, B)
         self.s = B.shape[1]
         self.B, self.C, self.CA, self.D, self.r = B, C, np.einsum("ki,kij->kj", C, A), D, r
 
@@ -578,12 +578,13 @@ def _compiled_modal(lam: np.ndarray, g: np.ndarray, D: np.ndarray, T: float) -> 
     """The compiled walk on modes from LAPACK: ``[t_p, max y, e_IAE]`` (k, 3), r = 1."""
     from ..kernels import scratch
     from . import exact_kernel as kx
+    from . import modal_kernel as km
 
     k, s = lam.shape
     out = np.empty((k, 3))
     status = np.zeros(k, dtype=np.int8)
     parts = [np.ascontiguousarray(x) for x in (lam.real, lam.imag, g.real, g.imag)]
-    md = scratch(("lapack modes", s), lambda: np.zeros((16, s)))
+    md = scratch(("lapack modes", s), lambda: np.zeros((km.MD_ROWS, s)))
     kx.modes_kernel(*parts, np.ascontiguousarray(D, dtype=float), T, out, status, md,
                     *scratch(("exact", s), lambda: kx.workspace(s)))
     rest = np.flatnonzero(status != kx.DONE)

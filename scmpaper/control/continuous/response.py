@@ -78,8 +78,24 @@ def _modal_phi_sum(lam: np.ndarray, g: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.einsum("kmj,kj->km", phi, g).real
 
 
-def _augmented(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """``[[A, B, 0], [0, 0, 1], [0, 0, 0]]``: its exponential holds e^{At}, Phi1 B, Phi2 B."""
+def augmented_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``[[A, B, 0], [0, 0, 1], [0, 0, 0]]``: its exponential holds e^{At}, Phi1 B, Phi2 B.
+
+    ``expm(N t)`` has ``e^{At}`` in its top left block, ``int_0^t e^{A tau} d tau B`` in
+    column s and the double integral in column s + 1 (the step and ramp responses of any A,
+    defective or singular included).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, s, s)
+        State matrices.
+    B : ndarray, shape (n, s)
+        Input columns.
+
+    Returns
+    -------
+    ndarray, shape (n, s + 2, s + 2)
+    """
     n, s = B.shape
     N = np.zeros((n, s + 2, s + 2))
     N[:, :s, :s] = A
@@ -91,7 +107,7 @@ def _augmented(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 def _expm_step_response(A, B, C, D, t) -> np.ndarray:
     """Step response from ``expm([[A, B, 0], [0, 0, 1], [0, 0, 0]] t)`` (slow, exact)."""
     s = B.shape[1]
-    N = _augmented(A, B)
+    N = augmented_matrix(A, B)
     F = scipy.linalg.expm(N[:, None] * t[None, :, None, None])
     return D[:, None] + np.einsum("ki,kmi->km", C, F[:, :, :s, s])
 

@@ -187,6 +187,7 @@ def _compiled(A, B, C, D, Cu, Du, names: list[str], t: np.ndarray) -> np.ndarray
 def _compiled_modal(lam, gy, gu, D, Du, names, t) -> np.ndarray:
     """The compiled kernel on LAPACK's modes (loops above the kernel's order)."""
     from ..kernels import scratch
+    from . import modal_kernel as km
     from . import sampled_kernel as ks
 
     k, s = lam.shape
@@ -194,8 +195,8 @@ def _compiled_modal(lam, gy, gu, D, Du, names, t) -> np.ndarray:
     values = np.empty((k, ks.N_SAMPLED))
     parts = [np.ascontiguousarray(x) for x in (lam.real, lam.imag, gy.real, gy.imag,
                                                 gu.real, gu.imag)]
-    md = scratch(("lapack modes", s), lambda: np.zeros((16, s)))
-    mdu = scratch(("lapack modes u", s), lambda: np.zeros((16, s)))
+    md = scratch(("lapack modes", s), lambda: np.zeros((km.MD_ROWS, s)))
+    mdu = scratch(("lapack modes u", s), lambda: np.zeros((km.MD_ROWS, s)))
     ks.modes_kernel(*parts, np.ascontiguousarray(D, dtype=float),
                     np.ascontiguousarray(Du, dtype=float), need, t[-1], t.size, k_tail, w, v,
                     values, md, mdu, *scratch(("sampled", s, t.size),
