@@ -14,6 +14,7 @@ import scipy.optimize
 
 from scmpaper.control import continuous
 from scmpaper.control.controllers import pid_closed_loop
+from scmpaper.control.continuous.tolerances import TERM_TOL
 from scmpaper.control.plants import oscillator
 
 FIG8 = np.array([[40.0, 2.8796, 1.9792]])
@@ -296,6 +297,30 @@ def test_second_order_overshoot_closed_form(backend):
     wd = w * np.sqrt(1 - z * z)
     np.testing.assert_allclose(F[:, 0], np.pi / wd, atol=1e-9)
     np.testing.assert_allclose(F[:, 1], np.exp(-z * np.pi / np.sqrt(1 - z * z)), atol=1e-10)
+
+
+def test_a_peak_after_every_mode_has_died_is_read_off_the_grid_in_both_backends():
+    # y = 1 - exp(-s t) (cos w t + (s / w) sin w t), s = 23.6, w = 2.7: the only peak,
+    # exp(-s pi / w) = 1.2e-12 above y_ss at t = pi / w = 1.16 s, comes after the mode has
+    # died (|c| |lambda| exp(-s t) < 1e-8 from t = 1.01 s). The tail rule: the tail opens
+    # no peak bracket (y' there changes sign every half period at the size of rounding,
+    # and each backend's rounding used to pick its own root: t_p 8.08 s against 5.77 s on
+    # such a design), so max y is read off the grid. Every grid point before the peak has
+    # y < 1 - 1e-10 and y(t_final) = 1 to rounding: t_p = t_final and the signed
+    # overshoot y(t_final) - 1 is zero to rounding (the rule gives up the bump of
+    # 1.2e-12: its error is at most the dead modes' bound, 2 TERM_TOL here); e_IAE =
+    # int (1 - y) = 2 s / (s^2 + w^2) (the bump's area, 1.2e-12 / s, is below rounding).
+    s, w = 23.6, 2.7
+    A = np.array([[[0.0, 1.0], [-(s * s + w * w), -2 * s]]])
+    B = np.array([[0.0, s * s + w * w]])
+    loops = continuous_batch(A, B, np.array([[1.0, 0.0]]), np.zeros(1))
+    true_overshoot = np.exp(-s * np.pi / w)
+    F = {b: objectives(loops, overshoot="signed", backend=b)[0] for b in ("numpy", "compiled")}
+    for f in F.values():
+        assert f[0] == T_SS
+        assert abs(f[1]) < 4e-15 and true_overshoot < 2 * TERM_TOL
+        assert abs(f[2] - 2 * s / (s * s + w * w)) < 1e-12
+    np.testing.assert_allclose(F["numpy"], F["compiled"], rtol=1e-9, atol=1e-15)
 
 
 # ------------------------------------------------------------------- step_response

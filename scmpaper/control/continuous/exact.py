@@ -262,20 +262,30 @@ def _chunks(counts: np.ndarray) -> list[np.ndarray]:
 
 
 def _grid_objectives(ev, row: np.ndarray, t: np.ndarray, k: int, T: float, r: float,
-                     dead: np.ndarray | None = None):
-    """Exact peak (t_p, max y) and e_IAE of k rows from their flattened grid (row, t)."""
+                     tail: np.ndarray | None = None):
+    """Exact peak (t_p, max y) and e_IAE of k rows from their flattened grid (row, t).
+
+    ``tail`` (k,): where each row's tail begins (every mode has died; +inf: no tail).
+    """
     y, dy = ev.y_dy(row, t)
     same = row[1:] == row[:-1]
     xtol = 1e-12 * max(1.0, T)
 
     # peak: the largest of the grid values (0 and T are on the grid) and of the local
     # maxima, one in every + to - sign change of y'; a local maximum in [a, b] is at
-    # most y(a) + (b - a) sup |y'|, so brackets that cannot beat the grid are skipped
+    # most y(a) + (b - a) sup |y'|, so brackets that cannot beat the grid are skipped.
+    # The tail rule (both backends): the tail, where every mode has died, opens no
+    # bracket. A local maximum there is within the dead modes' bound of y_ss, and the
+    # grid does not resolve it: the sign of y' on the tail is a ripple (an oscillatory
+    # mode turns many times over it) or rounding, so the root a bracket there would give
+    # is one of many and each backend's rounding picks its own.
     starts = np.flatnonzero(np.r_[True, ~same])
     best_y = np.maximum.reduceat(y, starts)
     hit = np.flatnonzero(y == best_y[row])
     best_t = t[hit[np.r_[True, row[hit][1:] != row[hit][:-1]]]]
     pk = np.flatnonzero(same & (dy[:-1] > 0) & (dy[1:] <= 0))
+    if tail is not None:
+        pk = pk[t[pk] < tail[row[pk]]]
     bound = y[pk] + (t[pk + 1] - t[pk]) * ev.slope_bound(row[pk], t[pk])
     pk = pk[~(bound < best_y[row[pk]])]
     tpk = _refine(ev.dy_d2y, row[pk], t[pk], t[pk + 1], dy[pk], dy[pk + 1], xtol)
@@ -285,16 +295,16 @@ def _grid_objectives(ev, row: np.ndarray, t: np.ndarray, k: int, T: float, r: fl
     best_t[row[pk][win]] = tpk[win]
 
     # e_IAE: integrate r - y exactly between consecutive zero crossings. y(T) - r within
-    # NOISE_END ulps of r is rounding noise; once every mode has died (``dead``: the rows
-    # whose grid has a tail, each mode below TERM_TOL |r|), anything within the q dead
+    # NOISE_END ulps of r is rounding noise; once every mode has died (the rows whose
+    # grid has a tail, each mode below TERM_TOL |r|), anything within the q dead
     # modes' bound is a ripple the grid does not resolve. Its sign is then taken to be the
     # previous point's, so that neither can open a crossing on the tail.
     e = y - r
     pos = e > 0
     ends = np.r_[starts[1:] - 1, y.size - 1]
     level = NOISE_END * np.maximum(abs(r), np.abs(y[ends]))
-    if dead is not None:
-        level = np.where(dead, np.maximum(level, _dead_level(ev, r)), level)
+    if tail is not None:
+        level = np.where(np.isfinite(tail), np.maximum(level, _dead_level(ev, r)), level)
     quiet = np.abs(e[ends]) <= level
     quiet &= ends > starts
     pos[ends[quiet]] = pos[ends[quiet] - 1]
@@ -336,9 +346,11 @@ def _objectives(ev, starts, lengths, counts, T, r, tail: bool = False):
     tp, ymax, iae = np.empty(k), np.empty(k), np.empty(k)
     for rows in _chunks(counts):  # chunks bound memory, not a per-design loop
         grow, gt = _flat_grid(starts[rows], lengths[rows], counts[rows])
-        dead = counts[rows, -2] > 0 if tail else None
+        tail_from = None
+        if tail:  # the tail's first point; +inf for rows whose modes live to T
+            tail_from = np.where(counts[rows, -2] > 0, starts[rows, -2], np.inf)
         tp[rows], ymax[rows], iae[rows] = _grid_objectives(
-            _Shifted(ev, rows), grow, gt, rows.size, T, r, dead)
+            _Shifted(ev, rows), grow, gt, rows.size, T, r, tail_from)
     return tp, ymax, iae
 
 

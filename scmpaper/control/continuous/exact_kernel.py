@@ -363,17 +363,19 @@ def _rho(q, md, h, rr, ri):
 
 
 @njit(inline="always", **JIT)
-def _visit(q, md, t, y, dy, d2y, pos, prev, pk, cx):
+def _visit(q, md, t, y, dy, d2y, pos, peaks, prev, pk, cx):
     """Compare the point (t, y, y', y'') with the one before and keep its brackets.
 
     ``prev = (t0, y0, e0, dy0, d2y0, pos0, best_y, best_t, n_pk, n_cx)``; returns it for
-    this point (a count of -1: that buffer is full).
+    this point (a count of -1: that buffer is full). ``peaks``: the interval may hold a
+    local maximum (False on the tail, where every mode has died: the shared tail rule of
+    ``exact._grid_objectives``).
     """
     t0, y0, e0, dy0, d2y0, pos0, best_y, best_t, n_pk, n_cx = prev
     e = y - 1.0
     if y > best_y:
         best_y, best_t = y, t
-    if dy0 > 0.0 and dy <= 0.0 and n_pk >= 0:
+    if peaks and dy0 > 0.0 and dy <= 0.0 and n_pk >= 0:
         if n_pk == pk.shape[0]:
             n_pk = -1
         else:  # a local maximum in [t0, t] is at most y(t0) + (t - t0) sup |y'|
@@ -402,7 +404,8 @@ def _walk(q, md, yss, ex, iw, pk, cx):
     ``W_j = coef_j exp(lambda_j t)`` is advanced from point to point by
     ``rho_j = exp(lambda_j h)`` of the segment just left; the brackets of the roots of y'
     (y' from + to -, with the bound of the numpy path) go to pk, those of ``y - 1`` to
-    cx (a count of -1: that buffer is full); ``W(T)`` is left in ``ex[EX_W_*]``.
+    cx (a count of -1: that buffer is full); ``W(T)`` is left in ``ex[EX_W_*]``. The tail
+    (the intervals after every mode has died) opens no bracket of a peak.
     """
     wr, wi, rr, ri = ex[EX_W_RE], ex[EX_W_IM], ex[EX_RHO_RE], ex[EX_RHO_IM]
     start, length, count = ex[EX_SEG_START], ex[EX_SEG_LEN], iw[IW_COUNT]
@@ -419,20 +422,22 @@ def _walk(q, md, yss, ex, iw, pk, cx):
         h = length[g] / n
         if started:
             y, dy, d2y = _step(q, md, yss, wr, wi, rr, ri)
-            state = _visit(q, md, start[g], y, dy, d2y, y > 1.0, state, pk, cx)
+            state = _visit(q, md, start[g], y, dy, d2y, y > 1.0, True, state, pk, cx)
         started = True
         _rho(q, md, h, rr, ri)
+        live = g < q
         for m in range(1, n):
             y, dy, d2y = _step(q, md, yss, wr, wi, rr, ri)
-            state = _visit(q, md, start[g] + h * m, y, dy, d2y, y > 1.0, state, pk, cx)
+            state = _visit(q, md, start[g] + h * m, y, dy, d2y, y > 1.0, live, state, pk, cx)
     # the last point, T: rounding noise there, or, past the death of every mode, their
     # unresolved ripple (exact._grid_objectives), takes the sign of the point before
     y, dy, d2y = _step(q, md, yss, wr, wi, rr, ri)
-    dead = q * TERM_TOL if count[q] > 0 else 0.0
+    tail = count[q] > 0
+    dead = q * TERM_TOL if tail else 0.0
     pos = y > 1.0
     if abs(y - 1.0) <= max(NOISE_END * max(1.0, abs(y)), dead):
         pos = state[5]
-    state = _visit(q, md, start[q + 1], y, dy, d2y, pos, state, pk, cx)
+    state = _visit(q, md, start[q + 1], y, dy, d2y, pos, not tail, state, pk, cx)
     return state[6], state[7], state[8], state[9]
 
 
