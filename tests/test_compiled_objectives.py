@@ -20,11 +20,12 @@ import warnings
 import control
 import numpy as np
 import pytest
+import scipy.linalg
 
 from scmpaper.control import controllers_kernel, polyroots
 from scmpaper.control.controllers import STRUCTURES
 from scmpaper.control.objectives import REGISTRY
-from scmpaper.control.sampled import SAMPLED
+from scmpaper.control.sampled import SAMPLED, sampled_objectives
 from scmpaper.problems import lqr_foptd, pid_oscillator, pid_problem
 
 RTOL = 1e-9
@@ -235,6 +236,45 @@ def test_nearly_double_pole_against_the_closed_form():
     t_p = np.arctan(2 * w / (2 - c)) / w
     F = companion_problem(EXACT).evaluate([[2.0, c]])
     assert F[0, 0] == pytest.approx(t_p, rel=1e-12)
+
+
+def expm_samples(loop, t):
+    """``(y, y_ss)`` at the times t from ``y = y_ss + C expm(A t) A^-1 B``, one matrix
+    exponential a sample: independent of both backends' modal forms, and its rounding
+    decays with ``expm(A t)`` (what ITAE's weight t needs on the tail)."""
+    A, B, C = loop.A[0], loop.B[0], loop.C[0]
+    z = np.linalg.solve(A, B)
+    yss = float(np.ravel(loop.D)[0] - C @ z)
+    return np.array([yss + C @ scipy.linalg.expm(A * tk) @ z for tk in t]), yss
+
+
+def test_slow_nearly_cancelled_pole_against_the_matrix_exponential():
+    # Two pidf_t designs of the lightly damped oscillator (bench/bench_agreement.py's)
+    # with a slow real pole nearly cancelled by the PID zero (-0.76 and -0.022). From the
+    # characteristic polynomial, that mode's residue and the modal y_ss carry a rounding of
+    # the size of the terms they cancel (y_ss came out 1.7e-14 below 1, the residue of
+    # -0.022 2.9e-11 off), which ITAE weighs by t and t_s reads at a shallow crossing:
+    # the compiled path was 2.2e-9 (ITAE) and 1.2e-9 (t_s) away. Now y_ss comes from a
+    # solve and the slowest real mode from the identity y(0) = D, as accurate as LAPACK's
+    # eigenvectors: both backends within 1e-10 of the rules applied to the matrix
+    # exponential's samples.
+    plant = control.ss([[0, 1], [-25, -0.25]], [[0], [25]], [[1, 0]], 0)
+    X = np.array([[34.78829645258706, 26.313446048059546, 1.330187727251353,
+                   0.011186306939566052],
+                  [45.784621364772704, 1.0248261112476764, 1.9902153073996027,
+                   0.014373138092952643]])
+    bounds = [[10, 50], [1, 30], [1, 2], [0.01, 0.05]]
+    p = pid_problem(plant, bounds, (2,) * 4, controller="pidf_t", objectives=("ITAE", "t_s"),
+                    t_final=20.0, n_samples=8001)
+    t = np.linspace(0.0, 20.0, 8001)
+    F_numpy, F_compiled = both(p, X)
+    for i, x in enumerate(X):
+        loop = p.closed_loop(x[None])
+        y, yss = expm_samples(loop, t)
+        ref = sampled_objectives(t, y[None], np.zeros((1, t.size)), np.array([yss]),
+                                 ("ITAE", "t_s"))[0]
+        np.testing.assert_allclose(F_numpy[i], ref, rtol=1e-10)
+        np.testing.assert_allclose(F_compiled[i], ref, rtol=1e-10)
 
 
 def test_creeping_and_unsettled_sampled_objectives():

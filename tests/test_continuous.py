@@ -13,8 +13,8 @@ import scipy.linalg
 import scipy.optimize
 
 from scmpaper.control import continuous
-from scmpaper.control.controllers import pid_closed_loop
 from scmpaper.control.continuous.tolerances import TERM_TOL
+from scmpaper.control.controllers import pid_closed_loop
 from scmpaper.control.plants import oscillator
 
 FIG8 = np.array([[40.0, 2.8796, 1.9792]])

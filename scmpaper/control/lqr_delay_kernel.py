@@ -40,6 +40,7 @@ from numba import njit
 
 from .._backend import JIT as _JIT
 from .continuous.sampled_kernel import BLOCK, abs_max, error_sums, first_at_least, settling_time
+from .dense_kernel import solve as _solve
 from .frequency_kernel import (
     DIGITAL_SHIFT,
     FL_CAND,
@@ -81,42 +82,6 @@ WS_P, WS_GP, WS_K0, WS_F = WS_H, WS_AX, WS_DH, WS_TMP
 
 
 @njit(**_JIT)
-def _solve(W, Y, s, m, piv):
-    """Overwrite Y (s, m) with W^{-1} Y by Gaussian elimination with partial pivoting.
-
-    W (s, s) is overwritten too. Returns False for a singular W.
-    """
-    for c in range(s):
-        p = c
-        big = abs(W[c, c])
-        for r in range(c + 1, s):
-            if abs(W[r, c]) > big:
-                big = abs(W[r, c])
-                p = r
-        if big == 0.0:
-            return False
-        if p != c:
-            for j in range(s):
-                W[c, j], W[p, j] = W[p, j], W[c, j]
-            for j in range(m):
-                Y[c, j], Y[p, j] = Y[p, j], Y[c, j]
-        for r in range(c + 1, s):
-            f = W[r, c] / W[c, c]
-            if f != 0.0:
-                for j in range(c + 1, s):
-                    W[r, j] -= f * W[c, j]
-                for j in range(m):
-                    Y[r, j] -= f * Y[c, j]
-    for c in range(s - 1, -1, -1):
-        for j in range(m):
-            acc = Y[c, j]
-            for k in range(c + 1, s):
-                acc -= W[c, k] * Y[k, j]
-            Y[c, j] = acc / W[c, c]
-    return True
-
-
-@njit(**_JIT)
 def _dare(Phi, Gam, q, r, rtol, max_iter, ws, piv):
     """Stabilising DARE solution of (Phi, Gamma, diag(q), r) into ``ws[WS_P]``; False if none.
 
@@ -153,7 +118,7 @@ def _dare(Phi, Gam, q, r, rtol, max_iter, ws, piv):
                 W[i, j] = acc + (1.0 if i == j else 0.0)
                 X[i, j] = A[i, j]
                 X[i, s + j] = G[i, j]
-        if not _solve(W, X, s, 2 * s, piv):
+        if not _solve(W, X, s, 2 * s):
             return False
         # AX = A X; G += AX[:, s:] A'; dH = A' (H X[:, :s]); H += dH; A = AX[:, :s]
         for i in range(s):
@@ -429,7 +394,7 @@ def _steady_output(Phi, Gam, E, Cx, K, s, N, W, Y, piv):
     for i in range(N):
         reg += K[s + i]
     W[s, s], Y[s, 0] = reg, 0.0
-    if not _solve(W, Y, s + 1, 1, piv):
+    if not _solve(W, Y, s + 1, 1):
         return np.nan
     ys = 0.0
     for i in range(s):

@@ -25,7 +25,7 @@ from numba import njit
 
 from .._backend import JIT
 from .continuous.exact_kernel import DONE, HAND_OVER, peak_and_iae
-from .continuous.modal_kernel import UNSTABLE, UNTRUSTED, WS_IM, loop_modes
+from .continuous.modal_kernel import UNSTABLE, UNTRUSTED, WS_IM, final_values, loop_modes
 from .continuous.sampled_kernel import sampled_objectives
 from .continuous.tolerances import COND_COMPILED, STAB_TOL
 from .controllers_kernel import VEC_B, VEC_C, VEC_CU, closed_loop
@@ -52,9 +52,13 @@ FC_T, FC_FILTER_N = 0, 1
 
 
 @njit(**JIT)
-def _time_objectives(q, md, yss, mdu, uss, du, lam_max, need, ic, fc, w, v, ex, iw, pk, cx,
+def _time_objectives(q, md, yss, mdu, final, du, lam_max, need, ic, fc, w, v, ex, iw, pk, cx,
                      tab, Y, ub, vals):
-    """The two time-domain families of one stable loop into vals; returns a status."""
+    """The two time-domain families of one stable loop into vals; returns a status.
+
+    ``yss``: the modal final value of y (the exact family's); ``final``: the final values
+    of y and u of the sampled family (:func:`.modal_kernel.final_values`).
+    """
     T = fc[FC_T]
     if wanted(need, EXACT_FIRST, N_EXACT):
         if peak_and_iae(q, md, yss, lam_max, T, ex, iw, pk, cx, vals[T_P:]) == HAND_OVER:
@@ -62,7 +66,7 @@ def _time_objectives(q, md, yss, mdu, uss, du, lam_max, need, ic, fc, w, v, ex, 
         signed = vals[M_P] - 1.0  # from the peak of y: the overshoot rule (overshoot.apply)
         vals[M_P] = signed if ic[IC_SIGNED] else max(0.0, signed)
     if wanted(need, SAMPLED_FIRST, N_SAMPLED):
-        if not sampled_objectives(q, md, yss, 0.0, mdu, uss, du, need[SAMPLED_FIRST:], T,
+        if not sampled_objectives(q, md, final[0], 0.0, mdu, final[1], du, need[SAMPLED_FIRST:], T,
                                   ic[IC_SAMPLES], ic[IC_TAIL], w, v, tab, Y, ub,
                                   vals[SAMPLED_FIRST:]):
             fill(vals, SAMPLED_FIRST, N_SAMPLED, np.inf)
@@ -102,7 +106,9 @@ def pid_objectives(X, Ap, Bp, Cp, CA, ic, fc, need, cols, w, v, lc, omega, lw, G
             for j in range(cols.shape[0]):
                 out[i, j] = np.inf
             continue
-        if _time_objectives(q, md, yss, mdu, uss, du, lam_max, need, ic, fc, w, v, ex, iw,
+        final = final_values(Acl, vec[VEC_B], vec[VEC_C], 0.0, vec[VEC_CU], du, with_u, yss,
+                             uss, ws, N)
+        if _time_objectives(q, md, yss, mdu, final, du, lam_max, need, ic, fc, w, v, ex, iw,
                             pk, cx, tab, Y, ub, vals) == HAND_OVER:
             status[i] = HAND_OVER
             continue

@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from ..._backend import JIT
+from ..dense_kernel import solve
 from ..polyroots import S_MAX, leverrier, roots
 
 # -- verdicts of :func:`poles`
@@ -243,6 +244,38 @@ def loop_modes(A, B, C, D, Cu, Du, with_u, cond_max, stab_tol, ws, N, md, mdu):
     return STABLE, q, yss, uss, lam_max
 
 
+@njit(**JIT)
+def final_values(A, B, C, D, Cu, Du, with_u, yss, uss, ws, N):
+    """``D - C A^{-1} B`` and ``Du - Cu A^{-1} B`` of a stable loop, after :func:`loop_modes`.
+
+    The final values of the sampled family, from a solve as the numpy path takes them
+    (``response._final_values``). Not the modal ``D - sum_j g_j / lambda_j`` of
+    :func:`fold`: its residues carry a rounding of the size of the modes, and so do the
+    characteristic polynomial's ``p(0)`` and the adjugate's ``N[s-1]`` (cancellation in
+    Faddeev-LeVerrier); that error sits on every sample of the tail, which ITAE weighs
+    by t (2e-9 relative on pidf_t designs of the oscillator whose y_ss came out 1.7e-14
+    below 1). ``N[0]`` and the Aberth rows of ws are overwritten (scratch once
+    :func:`loop_modes` is done); yss and uss (the modal values) are returned for a
+    singular or non-finite solve.
+    """
+    s = A.shape[0]
+    W = N[0]
+    x = ws[WS_ABERTH, :s].reshape((s, 1))
+    for i in range(s):
+        for j in range(s):
+            W[i, j] = A[i, j]
+        x[i, 0] = B[i]
+    if not solve(W, x, s, 1):
+        return yss, uss
+    y, u = D, Du
+    for i in range(s):
+        y -= C[i] * x[i, 0]
+        u -= Cu[i] * x[i, 0]
+    if not (math.isfinite(y) and math.isfinite(u)):
+        return yss, uss
+    return y, (u if with_u else uss)
+
+
 def workspace(s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Scratch of :func:`loop_modes` for loops of s states: ``(ws, N, md, mdu)``.
 
@@ -261,5 +294,5 @@ def workspace(s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             np.zeros((MD_ROWS, s)), np.zeros((MD_ROWS, s)))
 
 
-__all__ = ["MD_ROWS", "STABLE", "S_MAX", "UNSTABLE", "UNTRUSTED", "condition", "fold", "gains",
-           "loop_modes", "poles", "workspace"]
+__all__ = ["MD_ROWS", "STABLE", "S_MAX", "UNSTABLE", "UNTRUSTED", "condition",
+           "final_values", "fold", "gains", "loop_modes", "poles", "workspace"]

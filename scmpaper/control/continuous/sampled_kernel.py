@@ -40,6 +40,7 @@ from .modal_kernel import (
     LAM_RE,
     STABLE,
     UNSTABLE,
+    final_values,
     fold,
     loop_modes,
 )
@@ -306,6 +307,33 @@ def settling_time(Y, m, yss, h, T, inside):
 
 
 @njit(**JIT)
+def _anchor(q, md, out0, out_ss):
+    """The slowest real mode's coefficient from ``out(0) = out0``: ``out0 - out_ss - sum``
+    of the other modes' (real parts).
+
+    A slow real pole nearly cancelled by a zero (the PID zero near ``-k_i / k_p``) has a
+    small residue that the characteristic polynomial gives only to a rounding of the
+    size of the terms it cancels (2.9e-11 relative on one pidf_t design of the
+    oscillator, where LAPACK's eigenvectors give 2e-14), and its error stays on the samples
+    for as long as the slow mode lives (t_s 1.2e-9 away from the numpy path's). The
+    final value (a solve) and the faster modes are accurate to a rounding, so the identity
+    at t = 0 gives this coefficient to a rounding too.
+    """
+    k = -1
+    slow = np.inf
+    for j in range(q):
+        if md[LAM_IM, j] == 0.0 and abs(md[LAM_RE, j]) < slow:
+            k, slow = j, abs(md[LAM_RE, j])
+    if k < 0:
+        return
+    c = out0 - out_ss
+    for j in range(q):
+        if j != k:
+            c -= md[COEF_RE, j]
+    md[COEF_RE, k], md[COEF_ABS, k] = c, abs(c)
+
+
+@njit(**JIT)
 def sampled_objectives(q, md, yss, y0, mdu, uss, u0, need, T, m, k_tail, w, v, tab, Y, ub,
                        out):
     """``out[ISE ... U_MAX]`` (where ``need``) of one stable loop for r = 1.
@@ -318,6 +346,9 @@ def sampled_objectives(q, md, yss, y0, mdu, uss, u0, need, T, m, k_tail, w, v, t
     """
     nb = (m + BLOCK - 1) // BLOCK
     h = T / (m - 1)
+    _anchor(q, md, y0, yss)
+    if need[U_MAX]:
+        _anchor(q, mdu, u0, uss)
     for j in range(q):
         _powers(md[LAM_RE, j], md[LAM_IM, j], h, _large(md, j, yss), tab[j])
     _samples(q, md, yss, h, nb, tab, Y)
@@ -351,6 +382,8 @@ def sampled_kernel(A, B, C, D, Cu, Du, need, T, m, k_tail, w, v, out, status,
                                              COND_COMPILED, STAB_TOL, ws, N, md, mdu)
         status[i] = DONE
         if verdict == STABLE:
+            yss, uss = final_values(A[i], B[i], C[i], D[i], Cu[i], Du[i], with_u, yss, uss,
+                                    ws, N)
             if not sampled_objectives(q, md, yss, D[i], mdu, uss, Du[i], need, T, m, k_tail,
                                       w, v, tab, Y, ub, out[i]):
                 verdict = UNSTABLE
