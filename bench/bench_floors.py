@@ -208,7 +208,7 @@ def cellmap_floor() -> None:
     g = CellGrid(prob.bounds, (100, 100, 100))
     cells = g.all_cells()
     F = prob(g.centres(cells))
-    t_map = cpu(lambda: descent_map(g, cells, F, kernel="compiled")) / cells.size
+    t_map = cpu(lambda: descent_map(g, cells, F, backend="compiled")) / cells.size
     rng = np.random.default_rng(0)
     Gs = rng.standard_normal((100_000, 3, 3))
     z = np.zeros(3)
