@@ -172,7 +172,11 @@ def _dare(Phi, Gam, q, r, rtol, max_iter, ws, piv):
 
 @njit(inline="always", **_JIT)
 def _dare2(Phi, Gam, q0, q1, r, rtol, max_iter, P):
-    """:func:`_dare` for s = 2 with every matrix in registers; P (2, 2) receives the result."""
+    """:func:`_dare` for s = 2 with every matrix in registers; P (2, 2) receives the result.
+
+    (Over a screen: the doubling step's products written out entry by entry, so that no
+    matrix touches memory.)
+    """
     a00, a01, a10, a11 = Phi[0, 0], Phi[0, 1], Phi[1, 0], Phi[1, 1]
     g00, g01 = Gam[0] * Gam[0] / r, Gam[0] * Gam[1] / r
     g10, g11 = Gam[1] * Gam[0] / r, Gam[1] * Gam[1] / r
