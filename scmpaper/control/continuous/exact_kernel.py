@@ -278,7 +278,7 @@ def _rtsafe(kind, br, xtol, q, md, yss):
     return x, y, integ
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def _ripple_step(q, md):
     """The grid step beyond which a bracket can hold a ripple of a dead oscillatory mode."""
     step = np.inf
@@ -298,7 +298,7 @@ def _root(kind, br, xtol, lam_max, q, md, yss, ripple):
 
 # ------------------------------------------------------------------ the grid and the walk
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def _grid(q, md, T, ex, iw):
     """The grid of ``exact._modal_grid``: segments between the sorted end-of-life times.
 
@@ -397,7 +397,7 @@ def _visit(q, md, t, y, dy, d2y, pos, peaks, prev, pk, cx):
     return t, y, e, dy, d2y, pos, best_y, best_t, n_pk, n_cx
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def _walk(q, md, yss, ex, iw, pk, cx):
     """Walk the grid in time order; returns (grid max, its first time, n_pk, n_cx).
 
@@ -443,7 +443,7 @@ def _walk(q, md, yss, ex, iw, pk, cx):
 
 # ------------------------------------------------------------------ the objectives
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def _settled(q, md, T, ex):
     """Is the amplitude of the transient at T (from ``W(T)`` in ex) within SETTLE_FRACTION?
 
@@ -461,7 +461,7 @@ def _settled(q, md, T, ex):
     return abs(flat) + osc <= SETTLE_FRACTION
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def _peak(q, md, yss, lam_max, xtol, grid_max, grid_t, pk, n_pk, ripple):
     """``(t_p, max y)``: the grid maximum, then every local maximum whose bracket can beat it."""
     ymax = grid_max
@@ -488,7 +488,7 @@ def _peak(q, md, yss, lam_max, xtol, grid_max, grid_t, pk, n_pk, ripple):
     return tp, ymax
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
 def _iae(q, md, yss, lam_max, xtol, T, ex, cx, n_cx, ripple):
     """``int_0^T |1 - y|``: the exact integral between consecutive zero crossings of 1 - y."""
     iae = 0.0
