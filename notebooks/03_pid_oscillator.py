@@ -394,7 +394,8 @@ plt.show()
 #   group's later public code (`jqsun1/Programs_For_Cell_Mapping` on GitHub,
 #   `pSCMMOP_gpu/scm_mop.cu`) uses standard dominance, so this is an inference about the
 #   2013 program;
-# * **the overshoot.** Clipped at 0, thousands of designs tie at $M_p = 0$; signed
+# * **the overshoot.** Clipped at 0, every centre whose response stays below the
+#   reference ties at $M_p = 0$ (thousands on each grid, counted below); signed
 #   ($(\max y - r)/r$, `overshoot="signed"`), the ties disappear — Fig. 8's design has a
 #   tiny negative overshoot, which prints as 0 (printed below);
 # * **the refinement.** Fig. 8's gains are centres of the first grid split 3 × 3 × 3
@@ -409,6 +410,10 @@ plt.show()
 print(f"signed M_p of the Fig. 8 design: {signed.evaluate(g8[None])[0, 1]:.1e}")
 tab = {f: tab.get(f) or counts.tabulate(signed, f)
        for f in ((3, 3, 3), (5, 5, 5), (7, 7, 7))}
+for f, t in tab.items():
+    ties = np.count_nonzero(t.values[:, 1] <= 0)
+    print(f"{'x'.join(map(str, f))} split: {ties:,} of {t.grid.n_cells:,} centres "
+          "tie at M_p = 0 when clipped")
 count_rows = counts.count_table(signed, tab)
 n_paper = printed.SECT42["pareto_cells"]
 display(tables.counts_table(count_rows, n_paper))
@@ -436,19 +441,24 @@ print("tabulation wall time:", ", ".join(f"{'x'.join(map(str, f))} {t.seconds:.1
 # choices that together reproduce one printed number — not a fact the paper states; but
 # it is consistent with the Fig. 8 design lying on the 3 × 3 × 3 lattice, and with the
 # paper's front having so few $M_p = 0$ designs. The weak filter compares strictly, so
-# its counts feel the last digits of the objectives: the same count with the numpy
-# kernels, whose $t_p$ differ from the compiled kernels' by about $10^{-10}$:
+# its counts feel the smallest differences of the objectives: the same count with the
+# numpy kernels, whose $t_p$ differ from the compiled kernels' only in the last digits
+# (the largest difference is printed below):
 
 # %%
 in_numpy = dataclasses.replace(signed, backend="numpy")
 split = best.refine
-again = counts.count_table(in_numpy, {split: counts.tabulate(in_numpy, split)},
-                           dominances=(best.dominance,),
+numpy_tab = counts.tabulate(in_numpy, split)
+again = counts.count_table(in_numpy, {split: numpy_tab}, dominances=(best.dominance,),
                            overshoots=(best.overshoot,))[0]
 print(f"{best.dominance} filter, {best.overshoot} overshoot, "
       f"{'x'.join(map(str, split))} split:")
 print(f"  SCM {best.scm:,} with the compiled kernels, {again.scm:,} with numpy")
 print(f"  brute force {best.brute_force:,} and {again.brute_force:,}")
+finite = np.isfinite(tab[split].values[:, 0]) & np.isfinite(numpy_tab.values[:, 0])
+t_p_gap = np.abs(numpy_tab.values[finite, 0] - tab[split].values[finite, 0]).max()
+print(f"  largest |t_p, numpy - t_p, compiled| over the {finite.sum():,} centres: "
+      f"{t_p_gap:.1e} s")
 
 # %% [markdown]
 # ## Reproduction table
