@@ -163,7 +163,8 @@ Table([Column("q", fmt="d"), Column("SCM", "s", fmt=".2f"),
 # one after another in this process, with a budget of 4 MiB a block. The halos cost
 # evaluations, the more the smaller the blocks and the more the dimensions: a block of
 # $n^5$ cells holds $(n + 2)^5$ with its halo, so the tiny blocks here evaluate the
-# first grid about three times, the 2 GiB blocks of the benchmark 1.3 to 1.4 times.
+# first grid about three times (the last column below), the benchmark's blocks of
+# 2 GiB far less (`BENCHMARKS.md`).
 
 # %%
 p5 = problems[5]
@@ -173,6 +174,9 @@ mib = round_bytes(whole.rounds[0].n_cells, 5, 3) / 2**20
 print(f"in memory: round 0 needs about {mib:.0f} MiB; blocked: at most 4 MiB a block")
 print("same Pareto cells:", np.array_equal(blocked.cells, whole.cells),
       "| same front:", np.array_equal(blocked.pareto_front, whole.pareto_front))
+big = 40**5  # the first round of bench/bench_blocked.py (q = 5, k = 3)
+print(f"a round of 40^5 = {big:,} cells in memory: about "
+      f"{round_bytes(big, 5, 3) / 2**30:.0f} GiB ({round_bytes(1, 5, 3)} bytes a cell)")
 Table([Column("round on cells", fmt=",d"), Column("candidates, blocked", fmt=",d"),
        Column("candidates, in memory", fmt=",d"),
        Column("evaluations, blocked", fmt=",d"),
@@ -182,15 +186,14 @@ Table([Column("round on cells", fmt=",d"), Column("candidates, blocked", fmt=",d
        for w, b in zip(whole.rounds, blocked.rounds, strict=True)])
 
 # %% [markdown]
-# How far it goes on two cores (`bench/bench_blocked.py`, `BENCHMARKS.md`): a first
-# round of **$40^5 = 1.02 \times 10^8$ cells** of a cheap analytic five-variable problem
-# on a `LocalCluster` of two worker processes took two minutes ($1.2 \times 10^6$
-# evaluations per second, 1.4 evaluations per cell with the halos), each worker peaking
-# at 395 MiB under its 2 GiB block budget and the driver at 8 MiB. In memory the same
-# round would need about 85 GiB (0.9 KiB a cell at q = 5); `solve` tops out near
-# $27^5 = 1.4 \times 10^7$ cells in 24 GB. At the measured 1.7 µs per evaluation and
-# worker, 100 workers would do the round in seconds. Memory stops being the limit; the
-# number of cells does not.
+# How far it goes is measured by `bench/bench_blocked.py`: a first round of
+# **$40^5 \approx 10^8$ cells** of a cheap analytic five-variable problem, blocked on a
+# `LocalCluster` of two worker processes with a budget of 2 GiB a block.
+# `BENCHMARKS.md` has its time, its evaluations per cell with the halos and the peak
+# memory of each process, with the machine they were measured on. In memory the same
+# round would need the estimate printed above, more than most machines have; blocked,
+# each worker needs its block budget and the driver little more than the kept cells.
+# Memory stops being the limit; the number of cells does not.
 
 # %% [markdown]
 # ## SCM against NSGA-II at equal evaluations
@@ -300,6 +303,10 @@ for q in Q[1:]:
 phases = explore_tables.phases_table({f"q = {q}": r for q, r in explored.items()})
 display(phases.select([0, 1, 3, 5, 7, 9], "evaluations, by phase"),
         phases.select([0, 2, 4, 6, 8, 10], "designs of the final front, by phase"))
+early = {q: sum(p.n_evaluations for p in r.phases if p.name in ("grid", "cells"))
+         / r.n_evaluations for q, r in explored.items()}
+print("share of the evaluations spent by the first grid and its subdivision:",
+      ", ".join(f"q = {q}: {100 * v:.0f} %" for q, v in early.items()), sep="\n  ")
 
 # %% tags=["nbval-ignore-output"]
 print(", ".join(f"q = {q}: explore {explore_seconds[q]:.1f} s" for q in Q[1:]))
@@ -348,8 +355,9 @@ Table([Column("q", fmt="d"), Column("scale", kind="text"),
 #   to judge it), its IGD+ 0.72 times NSGA-II's median.
 # * **q = 6**: a split again, 0.78 times on the shortfall and 1.29 times on IGD+. At
 #   100,946 evaluations in six dimensions, explore's first grid and its one subdivision
-#   take a fifth of the budget and put almost nothing on the front (the phases tables);
-#   the walk along the front does the rest from a late start.
+#   take a fifth of the budget (the share printed under the phases tables) and put
+#   almost nothing on the front; the walk along the front does the rest from a late
+#   start.
 #
 # Over the full range explore leads at q = 4 and 5 (0.35 and 0.76 times, -0.90 and 0.35
 # times) and loses at q = 6 by 169.18 times on the shortfall and 3.51 times on IGD+:
@@ -449,11 +457,13 @@ Table([Column("budget", fmt=".0e")]
 #   indicators at q = 5 (a shortfall below zero, an IGD+ of 0.72 times its median),
 #   splits at q = 4 (a smaller shortfall, 0.40 times, a larger IGD+, 1.19 times) and at
 #   q = 6 (0.78 and 1.29 times), and over the full range loses at q = 6 by far (169.18
-#   times). On the larger `"full"` references it has the smaller shortfall at q = 4 and
-#   at q = 5's full budget, but its IGD+ is never half NSGA-II's, and at a tenth of q =
-#   5's budget NSGA-II leads. What carries explore is not the grid: its walk along the
-#   front spends most of the evaluations and finds almost every front design; the grid,
-#   the subdivision and the strata on the box's faces find where to start.
+#   times). On the larger `"full"` references, in the region of interest, it has the
+#   smaller shortfall at q = 4 and at q = 5's full budget, but its IGD+ is never half
+#   NSGA-II's, and at a tenth of q = 5's budget NSGA-II leads; over the full range its
+#   IGD+ is below half at q = 4 (0.49 and 0.38 times), but its shortfall at 4,529
+#   evaluations is 1.36 times NSGA-II's. What carries explore is not the grid: its walk
+#   along the front spends most of the evaluations and finds almost every front design;
+#   the grid, the subdivision and the strata on the box's faces find where to start.
 # * **The added variables pay off**: the best values of the references move from $t_p$ =
 #   0.09399 s and $e_{IAE}$ = 0.04541 at q = 3 to 0.0714 and 0.03603 with the filter (q
 #   = 4, NSGA-II's $T_f$ from 0.021 to 0.028 s, inside its box) and to 0.04279 and
@@ -461,22 +471,25 @@ Table([Column("budget", fmt=".0e")]
 #   median 0.978). The proportional weight $b$ wants its upper bound (NSGA-II's median
 #   0.976 at q = 5, and $b = 1$ is one of the faces its reference lies on), which is the
 #   four-parameter loop again. A grid pays twice for such a variable: six times the
-#   cells, and centres that never reach the bound (SCM's $b$ stops at 0.958, 11/12 on 6
-#   cells). (The objectives ignore the control: the set-point weights put a kick
-#   $u(0^+) = k_p b + k_d c / T_f$ into the control, 144.0 for the design checked above;
-#   add `u_max` to the objectives before adopting such a design.)
+#   cells, and centres that never reach the bound (SCM's $b$ stops at 0.958, its 90 %
+#   quantile above and the top centre, 23/24, of 6 cells split in two). (The objectives
+#   ignore the control: the set-point weights put a kick $u(0^+) = k_p b + k_d c / T_f$
+#   into the control, 144.0 for the design checked above; add `u_max` to the objectives
+#   before adopting such a design.)
 # * **Memory is no longer the limit** — `solve_blocked` runs $10^8$ cells block by
-#   block, on a laptop or a cluster — but the number of cells still is: at the paper's
-#   resolution a six-parameter first grid has 622,080 cells, and a 7 × ... × 7
-#   refinement would split each kept cell into $7^6$ = 117,649 subcells.
+#   block (`bench/bench_blocked.py`), on one machine or a cluster — but the number of
+#   cells still is: at the paper's resolution a six-parameter first grid has 622,080
+#   cells, and a 7 × ... × 7 refinement would split each kept cell into $7^6$ = 117,649
+#   subcells.
 #
 # What to do beyond three or four parameters:
 #
 # 1. **Use an evolutionary algorithm** (NSGA-II; NSGA-III for more objectives) as the
 #    main tool from q = 4 on, with the budget SCM would have used — or `scm.explore` at
 #    q = 4 and 5 with a budget of thousands of evaluations, where it matches or beats
-#    NSGA-II on the hypervolume; at q = 6 it splits with NSGA-II in the region and loses
-#    over the full range, and at small budgets in five dimensions NSGA-II is ahead.
+#    NSGA-II on the hypervolume in the region of interest; at q = 6 it splits with
+#    NSGA-II in the region and loses over the full range, and at small budgets in five
+#    dimensions NSGA-II is ahead.
 # 2. **Reduce the dimension first**: a variable whose best value is a bound of its box
 #    (here $b = 1$), or that barely moves the front, can be fixed; SCM on the remaining
 #    three or four is cheap and complete.
