@@ -36,6 +36,9 @@ from .reference import HELD_OUT_SEEDS
 
 #: A run's name: (campaign key, algorithm, seed).
 RunKey = tuple[str, str, int]
+#: Quality against evaluations: evaluations (c,), HV shortfalls (seeds, c) and IGD+
+#: (seeds, c), as :func:`curves` returns them.
+Curve = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 @dataclass
@@ -306,8 +309,7 @@ def summary(outcomes: Mapping[RunKey, Outcome], quality: Mapping[RunKey, list[Sc
 
 
 def curves(outcomes: Mapping[RunKey, Outcome], quality: Mapping[RunKey, list[Score]],
-           key: str, algorithm: str, scale: str = "region"
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+           key: str, algorithm: str, scale: str = "region") -> Curve:
     """Shortfall and IGD+ against evaluations of one algorithm's runs under `key`.
 
     Parameters
