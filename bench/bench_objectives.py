@@ -17,8 +17,8 @@ to baselines measured in the same run:
   problem's sample grid and ``step_info`` for the time families, ``stability_margins`` and
   a frequency sweep for the frequency one), the loop a user would write without the
   package;
-* the fair reference of the DC motor (45 x 45 x 30 grid and 2^18 Sobol designs, as
-  ``bench_fair_comparison.py --problem dcmotor``), built without the cache.
+* the DC motor's references built without the cache: 2^18 Sobol designs (the issue's
+  262,144), and the book's held-out reference (:func:`scmpaper.paper.yardsticks.recipe`).
 
 Run: ``python bench/bench_objectives.py [--quick]``.
 """
@@ -170,19 +170,23 @@ def families_section(quick: bool) -> None:
 
 
 def reference_section() -> None:
-    from scmpaper.evaluation import reference
+    from scmpaper.evaluation.reference import Sobol, held_out_reference
+    from scmpaper.paper import yardsticks
 
-    print("\n## The DC motor's fair reference (45 x 45 x 30 grid, 2^18 Sobol designs), no cache")
+    print("\n## The DC motor's references, built without the cache (default threads)")
     p = load_spec(DC_MOTOR).problem
+    recipes = {"2^18 Sobol designs (the issue's 262,144)": (Sobol(18),),
+               "the book's held-out reference": yardsticks.recipe("dcmotor", "book")}
     with tempfile.TemporaryDirectory() as cache:
         os.environ["SCMPAPER_CACHE"] = cache
         set_threads(None)
-        t0, c0 = time.perf_counter(), time.process_time()
-        ref = reference.fair_reference(p, (45, 45, 30), log2_sample=18, cache=False)
-        wall, cpu_s = time.perf_counter() - t0, time.process_time() - c0
+        for label, parts in recipes.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            ref = held_out_reference(p, parts, use_cache=False)
+            wall, cpu_s = time.perf_counter() - t0, time.process_time() - c0
+            print(f"{label}: {wall:.1f} s wall ({cpu_s:.1f} s CPU), "
+                  f"{ref.n_evaluations:,} evaluations, {ref.front.shape[0]:,} reference points")
         set_threads(1)
-    print(f"built in {wall:.1f} s wall ({cpu_s:.1f} s CPU, default threads): "
-          f"{ref.n_evaluations:,} evaluations, {ref.front.shape[0]:,} reference points")
 
 
 def main() -> None:

@@ -156,10 +156,10 @@ print(f"evaluations of a brute force over its final grid: {n_final:,}")
 # the two can differ in principle: the descent map may step out of the refined set to a
 # centre of a discarded coarse cell that dominates, and then drops a cell that no map
 # keeps; that cell is dominated on the fine grid, so the map's answer is the better one
-# (`tests/test_scm.py` checks both statements on random problems). The authors' trial
-# rule judges a move at an off-centre trial point, so it can move a non-dominated cell
-# away: it keeps fewer cells and loses non-dominated ones (its recall is in the
-# ground-truth table below).
+# (`tests/cellmapping/test_scm.py` checks both statements on random problems). The
+# authors' trial rule judges a move at an off-centre trial point, so it can move a
+# non-dominated cell away: it keeps fewer cells and loses non-dominated ones (its recall
+# is in the ground-truth table below).
 #
 # **What this means for the paper's method:** on these problems the savings of SCM over
 # a brute force come from subdividing only the cells a round keeps (the two counts of

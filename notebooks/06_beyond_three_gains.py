@@ -41,8 +41,8 @@
 # The set-point weights do not move the closed-loop poles; they shape the response to
 # the reference: $b < 1$ softens the proportional kick, $c > 0$ adds a derivative one.
 # The problems are `scmpaper.paper.oscillator_gains(q)`; their closed loops are
-# checked against python-control's block algebra in `tests/test_more_gains.py`, and one
-# of them here.
+# checked against python-control's block algebra in
+# `tests/problems/test_more_gains.py`, and one of them here.
 
 # %%
 import functools

@@ -164,11 +164,11 @@ landing_table(osc["placement"], osc["problem"])
 # %% [markdown]
 # **IMC goes badly wrong here, and the reason is the controller structure.** Its PID
 # puts its zeros on the oscillator's poles, so that the loop $C P = 1/(\lambda s)$
-# (checked in `tests/test_tuning.py`). But law (24) differentiates the output, not the
-# error: the reference enters through $k_p + k_i/s$ only, the cancellation does not
-# happen on the reference's path, and the step response overshoots by most of the step
-# (the `M_p` column) with a large $e_{IAE}$. Far from the box (25), it is dominated by
-# the front.
+# (checked in `tests/control/test_tuning.py`). But law (24) differentiates the output,
+# not the error: the reference enters through $k_p + k_i/s$ only, the cancellation does
+# not happen on the reference's path, and the step response overshoots by most of the
+# step (the `M_p` column) with a large $e_{IAE}$. Far from the box (25), it is dominated
+# by the front.
 #
 # **The loop-shaping designs** get closer to the front as the crossover rises. The one
 # at 10 rad/s rises without a peak, so its $t_p$ is the horizon $T_{ss}$ (the paper's

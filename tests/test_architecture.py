@@ -8,6 +8,9 @@ The layers form a DAG, not a ladder (siblings on one floor do not import each ot
     control  |  cellmapping      nothing of each other
     bottom: _backend, _checks, _files, _progress   no layer
 
+and beside ``app`` the module ``testing`` (the tests' oracles and toy problem, which
+imports the layers below ``show`` and which nothing of the package imports).
+
 Rules checked on every import statement of every module (lazy imports inside functions
 included): a module imports only its own layer, the layers :data:`ALLOWED` for it, and
 the bottom modules; the bottom modules import no layer; nothing below ``show`` and
@@ -40,9 +43,11 @@ ALLOWED = {
     "show": {"cellmapping", "control", "problems", "evaluation"},
     "paper": {"cellmapping", "control", "problems", "evaluation"},
     "app": {"cellmapping", "control", "problems", "evaluation", "show", "paper"},
+    # the tests' oracles (scmpaper/testing.py, a module): nothing of the package imports it
+    "testing": {"cellmapping", "control", "problems", "evaluation"},
 }
 PLOTTING = ("matplotlib", "plotly", "ipywidgets")
-NO_PLOTTING = BOTTOM | {"cellmapping", "control", "problems", "evaluation"}
+NO_PLOTTING = BOTTOM | {"cellmapping", "control", "problems", "evaluation", "testing"}
 FACE = "scmpaper"
 
 
@@ -162,9 +167,9 @@ def test_the_package_keeps_the_rules():
 
 def test_every_folder_is_a_layer_and_every_loose_module_a_bottom_module():
     folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and not p.name.startswith("_")}
-    assert folders == set(ALLOWED), folders
+    assert folders == set(ALLOWED) - {"testing"}, folders
     loose = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__"}
-    assert loose == BOTTOM, loose
+    assert loose == BOTTOM | {"testing"}, loose
 
 
 # ---------------------------------------------------------------- the rules catch probes

@@ -18,7 +18,7 @@ What each holds, per problem (:func:`recipe`):
   (found from it: k_p = 50, k_d = 2 and two more);
 * **Sect. 4.1** (``"sect41"``): the same parts, plus a grid of the ratios (Q1/R, Q2/R) -- the
   LQR weights' scale invariance: ``(Q1, Q2, R)`` and ``c (Q1, Q2, R)`` give the same gain
-  (``tests/test_samples.py`` checks it on the objectives);
+  (``tests/evaluation/test_samples.py`` checks it on the objectives);
 * **the DC motor** of notebook 05 (``"dcmotor"``, the problem of ``examples/dc_motor.toml``
   passed in): Sobol, an NSGA-II and an MOEA/D archive, face lattices;
 * **the ladder** of notebook 06 (``"ladder"``, q = 3 ... 6): Sobol, one NSGA-II archive at
@@ -108,7 +108,7 @@ def recipe(name: str, size: str = "full", q: int | None = None) -> tuple[Part, .
         return (Sobol(16), Archive("nsga2", 300_000, 300, _S),
                 Archive("moead", 300_000, 100, _S + 1), ScaleQuotient(2_250_000),
                 FaceGrids(250_000))
-    # the DC motor: its objectives cost about 0.8 ms a design, 500 times Sect. 4.2's
+    # the DC motor: its objectives cost about 6 us a design compiled, 4 times Sect. 4.2's
     if book:
         return (Sobol(13), Archive("nsga2", 40_000, 200, _S), FaceGrids(10_000))
     return (Sobol(15), Archive("nsga2", 400_000, 1000, _S),
