@@ -320,12 +320,12 @@ for scale in SCALES:
 #   below: it lies beyond what a uniform lattice of the whole budget on the front's two
 #   faces reaches.
 # * **The DC motor**: at 18,441 evaluations NSGA-II has the larger hypervolume:
-#   explore's shortfall is 1.19 times its median (2.206e-02 against 1.857e-02
-#   [1.7e-03]), while its IGD+ is 0.75 times (5.373e-03 against 7.161e-03): explore's
+#   explore's shortfall is 1.19 times its median (2.207e-02 against 1.857e-02
+#   [1.7e-03]), while its IGD+ is 0.75 times (5.367e-03 against 7.161e-03): explore's
 #   front lies closer to the reference on average but covers less of it. At 1,844
 #   explore leads on both, 0.84 and 0.84 times, not by the half asked. Its front lies
 #   mostly inside the box: at 18,441 the strata spend 3,290 evaluations and put 12
-#   designs on the final front, the walk 11,378 and 3,511 designs (the phases further
+#   designs on the final front, the walk 11,387 and 3,509 designs (the phases further
 #   down). Which part of the front it misses is not measured here.
 #
 # Over the full range the order of Sect. 4.2 changes, as for SCM + descent above:
@@ -383,7 +383,7 @@ display(ablation)
 # %% [markdown]
 # What a part buys depends on the problem:
 #
-# * **The continuation** helps everywhere: without it the shortfall is 1.32 to 2.80
+# * **The continuation** helps everywhere: without it the shortfall is 1.32 to 2.79
 #   times explore's (Sect. 4.1 at 702 and the DC motor at 18,441).
 # * **The strata** carry Sect. 4.1 (2.06 and 2.65 times without them; there they are
 #   the faces of the quotient's box) and the DC motor (3.71 and 6.60). On Sect. 4.2,

@@ -146,8 +146,8 @@ Table([Column("q", fmt="d"), Column("SCM", "s", fmt=".2f"),
 #   direction is zero or no neighbour dominates; the map then does little more than the
 #   brute-force filter would;
 # * **time** grows with the evaluations (the objectives are most of it);
-# * **the Pareto set does not grow like the grid**: 444 cells at q = 3, 104 and 127 at q
-#   = 4 and 5, 929 at q = 6. The front in objective space is the same kind of surface
+# * **the Pareto set does not grow like the grid**: 444 cells at q = 3, 104 and 121 at q
+#   = 4 and 5, 923 at q = 6. The front in objective space is the same kind of surface
 #   for every q; what the extra variables change is which designs reach it, and a coarse
 #   grid in more dimensions samples it more thinly.
 
@@ -350,17 +350,17 @@ Table([Column("q", fmt="d"), Column("scale", kind="text"),
 # * **q = 4**: explore's HV shortfall is 0.40 times NSGA-II's median, but its thinned
 #   IGD+ 1.19 times: it covers the front's extent better and lies a little further from
 #   it. A split, not a lead.
-# * **q = 5**: explore leads on both: its shortfall is below zero (-0.17 times NSGA-II's
+# * **q = 5**: explore leads on both: its shortfall is below zero (-0.29 times NSGA-II's
 #   median: its front dominates part of this reference, which is not dense enough there
-#   to judge it), its IGD+ 0.72 times NSGA-II's median.
-# * **q = 6**: a split again, 0.78 times on the shortfall and 1.29 times on IGD+. At
-#   100,946 evaluations in six dimensions, explore's first grid and its one subdivision
-#   take a fifth of the budget (the share printed under the phases tables) and put
-#   almost nothing on the front; the walk along the front does the rest from a late
-#   start.
+#   to judge it), its IGD+ 0.70 times NSGA-II's median.
+# * **q = 6**: NSGA-II leads on both, explore's shortfall 1.32 times and its IGD+ 1.84
+#   times NSGA-II's median. At 100,130 evaluations in six dimensions, explore's first
+#   grid and its one subdivision take a fifth of the budget (the share printed under
+#   the phases tables) and put almost nothing on the front; the walk along the front
+#   does the rest from a late start.
 #
-# Over the full range explore leads at q = 4 and 5 (0.35 and 0.76 times, -0.90 and 0.35
-# times) and loses at q = 6 by 169.18 times on the shortfall and 3.51 times on IGD+:
+# Over the full range explore leads at q = 4 and 5 (0.35 and 0.76 times, -1.07 and 0.46
+# times) and loses at q = 6 by 108.92 times on the shortfall and 4.11 times on IGD+:
 # outside the region of interest, explore's six-parameter front misses much of what
 # NSGA-II's archive reaches. The phases tables say where explore's front comes from: on
 # these rungs mostly from the walk along the front, little from the grids, whose cells
@@ -445,7 +445,7 @@ Table([Column("budget", fmt=".0e")]
 #
 # * **NSGA-II leads at every q in the region of interest, and the gap widens fast with
 #   q.** SCM's HV shortfall and thinned IGD+ are 1.34 and 1.50 times NSGA-II's median at
-#   q = 3, 4.79 and 15.37 at q = 4, 134.08 and 43.94 at q = 5, and 154.16 and 20.20 at
+#   q = 3, 4.79 and 15.37 at q = 4, 124.33 and 55.35 at q = 5, and 141.08 and 18.31 at
 #   q = 6. Only at q = 3 and over the full range, where one creeping response sets the
 #   $t_p$ scale, is SCM ahead (0.83 and 0.94). A continuous optimiser puts its
 #   evaluations where the front is; a grid spends them evenly, and in five or six
@@ -454,21 +454,22 @@ Table([Column("budget", fmt=".0e")]
 #   close to a brute-force filter.
 # * **explore, the project's budgeted cell mapping, closes most of that gap, not all of
 #   it.** At the same evaluations and on the same references it leads NSGA-II on both
-#   indicators at q = 5 (a shortfall below zero, an IGD+ of 0.72 times its median),
-#   splits at q = 4 (a smaller shortfall, 0.40 times, a larger IGD+, 1.19 times) and at
-#   q = 6 (0.78 and 1.29 times), and over the full range loses at q = 6 by far (169.18
-#   times). On the larger `"full"` references, in the region of interest, it has the
-#   smaller shortfall at q = 4 and at q = 5's full budget, but its IGD+ is never half
-#   NSGA-II's, and at a tenth of q = 5's budget NSGA-II leads; over the full range its
-#   IGD+ is below half at q = 4 (0.49 and 0.38 times), but its shortfall at 4,529
-#   evaluations is 1.36 times NSGA-II's. What carries explore is not the grid: its walk
-#   along the front spends most of the evaluations and finds almost every front design;
-#   the grid, the subdivision and the strata on the box's faces find where to start.
+#   indicators at q = 5 (a shortfall below zero, an IGD+ of 0.70 times its median),
+#   splits at q = 4 (a smaller shortfall, 0.40 times, a larger IGD+, 1.19 times), is
+#   behind on both at q = 6 (1.32 and 1.84 times), and over the full range loses at
+#   q = 6 by far (108.92 times). On the larger `"full"` references, in the region of
+#   interest, it has the smaller shortfall at q = 4 and at q = 5's full budget, but its
+#   IGD+ is never half NSGA-II's, and at a tenth of q = 5's budget NSGA-II leads; over
+#   the full range its IGD+ is below half at q = 4 (0.49 and 0.38 times), but its
+#   shortfall at 4,529 evaluations is 1.36 times NSGA-II's. What carries explore is not
+#   the grid: its walk along the front spends most of the evaluations and finds almost
+#   every front design; the grid, the subdivision and the strata on the box's faces find
+#   where to start.
 # * **The added variables pay off**: the best values of the references move from $t_p$ =
 #   0.09399 s and $e_{IAE}$ = 0.04541 at q = 3 to 0.0714 and 0.03603 with the filter (q
 #   = 4, NSGA-II's $T_f$ from 0.021 to 0.028 s, inside its box) and to 0.04279 and
-#   0.03333 with both set-point weights (q = 6, NSGA-II's $c$ from 0.786 to 1.000,
-#   median 0.978). The proportional weight $b$ wants its upper bound (NSGA-II's median
+#   0.03333 with both set-point weights (q = 6, NSGA-II's $c$ from 0.809 to 1.000,
+#   median 0.985). The proportional weight $b$ wants its upper bound (NSGA-II's median
 #   0.976 at q = 5, and $b = 1$ is one of the faces its reference lies on), which is the
 #   four-parameter loop again. A grid pays twice for such a variable: six times the
 #   cells, and centres that never reach the bound (SCM's $b$ stops at 0.958, its 90 %
@@ -487,9 +488,8 @@ Table([Column("budget", fmt=".0e")]
 # 1. **Use an evolutionary algorithm** (NSGA-II; NSGA-III for more objectives) as the
 #    main tool from q = 4 on, with the budget SCM would have used — or `scm.explore` at
 #    q = 4 and 5 with a budget of thousands of evaluations, where it matches or beats
-#    NSGA-II on the hypervolume in the region of interest; at q = 6 it splits with
-#    NSGA-II in the region and loses over the full range, and at small budgets in five
-#    dimensions NSGA-II is ahead.
+#    NSGA-II on the hypervolume in the region of interest; at q = 6 NSGA-II is ahead in
+#    the region and over the full range, and at small budgets in five dimensions too.
 # 2. **Reduce the dimension first**: a variable whose best value is a bound of its box
 #    (here $b = 1$), or that barely moves the front, can be fixed; SCM on the remaining
 #    three or four is cheap and complete.

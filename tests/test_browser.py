@@ -240,9 +240,9 @@ def _candidates(geo, n=15):
 ])
 def test_hover_then_plain_click_shows_that_design_and_a_drag_does_not(
         site, browser, page_name, problem_name, t_tol, m_tol):
-    import scmpaper.problems
+    import scmpaper.paper
 
-    problem = getattr(scmpaper.problems, problem_name)()
+    problem = getattr(scmpaper.paper, problem_name)()
     w = Watched(browser)
     w.open(site / "notebooks" / f"{page_name}.html")
     page = w.page
