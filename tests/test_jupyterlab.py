@@ -210,7 +210,7 @@ def test_open_run_and_click_the_linked_view_in_jupyterlab(lab):
                                    "s.status === 'idle'; }", timeout=RUN_TIMEOUT * 1000)
             state = page.evaluate(_NOTEBOOK_STATE)
             assert not state["errors"], state["errors"]
-            page.wait_for_selector("[class*='scmpaper-lv-'] .js-plotly-plot", timeout=90_000)
+            page.wait_for_selector("[class*='scmpaper-lv-'] .js-plotly-plot", timeout=30_000)
             page.wait_for_selector("[class*='scmpaper-lv-'] [data-ready='1']", state="attached",
                                    timeout=30_000)
             # the notebook shows its design 0 first: wait until the figure has it

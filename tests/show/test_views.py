@@ -266,7 +266,10 @@ def test_static_renderer_writes_no_mathjax_and_no_plotlyjs(monkeypatch):
     import plotly.io as pio
 
     monkeypatch.setattr(pio.renderers, "default", pio.renderers.default)
-    monkeypatch.delenv(views.ENV_RENDER, raising=False)
+    # recorded by setenv, so that the variable use_static_renderer sets is removed after the
+    # test: a later JupyterLab server would inherit it and draw static pages
+    monkeypatch.setenv(views.ENV_RENDER, "")
+    monkeypatch.delenv(views.ENV_RENDER)
     views.use_static_renderer()
     assert views.resolve_mode("auto") == "html"
     bundle = pio.renderers["scmpaper_html"].to_mimebundle(
