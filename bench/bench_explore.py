@@ -25,6 +25,10 @@ tenth of it. This script measures it and says, per case, whether it holds and by
 * ``--bound``: for Sect. 4.2, what designs placed on its front's two faces reach, by their
   number: uniform lattices, and an oracle spread evenly in the yardstick's own scale.
 
+The script runs with the code paths of every x86-64 CPU, as the notebooks do
+(``scmpaper._arithmetic``; it starts itself again in that environment): notebook 04 runs
+explore again and checks its evaluations against this script's rows.
+
 Finished baseline runs are kept in ``$SCMPAPER_CACHE/runs`` (``--store``): an interrupted
 benchmark resumes where it stopped. The machine is shared: the times printed are wall
 times under the load average printed with them.
@@ -47,6 +51,7 @@ import time
 from pathlib import Path
 
 import scmpaper
+from scmpaper._arithmetic import restart_pinned
 from scmpaper.app.problem_files import load_spec
 from scmpaper.app.results import save_table
 from scmpaper.evaluation import cache, campaign
@@ -150,7 +155,8 @@ def compare(name: str, args: argparse.Namespace) -> dict:
             "date": datetime.date.today().isoformat(),
             "regenerate": f"python bench/bench_explore.py --problem {name}"
                           + (f" --level {args.level}" if tail else "")
-                          + (f" --full-seeds {args.full_seeds}" if args.full_seeds else "")},
+                          + (f" --full-seeds {args.full_seeds}" if args.full_seeds else "")
+                          + (" --ablation" if args.ablation else "")},
             digits=6)
         print(f"written {path}")
     runs.close()
@@ -220,6 +226,7 @@ def bound_sect42(args: argparse.Namespace) -> None:
 
 
 def main() -> None:
+    restart_pinned()  # the notebooks' code paths: notebook 04 re-runs explore's rows
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", choices=SETUPS, action="append",
                     help="problem (repeatable; default all)")

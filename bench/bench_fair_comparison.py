@@ -45,6 +45,7 @@ import platform
 import time
 from pathlib import Path
 
+from scmpaper._arithmetic import restart_pinned
 from scmpaper.app.problem_files import load_spec
 from scmpaper.app.results import save_table
 from scmpaper.cellmapping import hybrid
@@ -150,6 +151,7 @@ def compare(name: str, level: str, args: argparse.Namespace) -> None:
 
 
 def main() -> None:
+    restart_pinned()  # the notebooks' code paths (scmpaper._arithmetic)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", choices=SETUPS, default="sect42")
     ap.add_argument("--level", help="one budget level of the problem (default: all)")

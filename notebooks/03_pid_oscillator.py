@@ -441,9 +441,10 @@ print("tabulation wall time:", ", ".join(f"{'x'.join(map(str, f))} {t.seconds:.1
 # choices that together reproduce one printed number — not a fact the paper states; but
 # it is consistent with the Fig. 8 design lying on the 3 × 3 × 3 lattice, and with the
 # paper's front having so few $M_p = 0$ designs. The weak filter compares strictly, so
-# its counts feel the smallest differences of the objectives: the same count with the
-# numpy kernels, whose $t_p$ differ from the compiled kernels' only in the last digits
-# (the largest difference is printed below):
+# its counts feel the smallest differences of the objectives. With the numpy kernels,
+# whose $t_p$ differ from the compiled kernels' only in the last digits (the largest
+# difference is printed below), brute force finds the same count, and SCM, whose cell
+# map feels those digits too, another:
 
 # %%
 in_numpy = dataclasses.replace(signed, backend="numpy")

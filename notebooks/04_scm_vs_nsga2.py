@@ -308,8 +308,8 @@ for scale in SCALES:
 # the DC motor's hypervolume at its full budget:
 #
 # * **Sect. 4.1**: explore's HV shortfall and IGD+ are 0.15 and 0.15 times NSGA-II's
-#   median at 7,019 evaluations (1.171e-04 against 7.983e-04; 4.994e-05 against
-#   3.405e-04), and 0.08 and 0.07 times at 702: within the quarter. The scale quotient
+#   median at 7,019 evaluations (1.207e-04 against 8.071e-04; 5.008e-05 against
+#   3.349e-04), and 0.07 and 0.06 times at 702: within the quarter. The scale quotient
 #   turns the three weights into the two ratios that decide the design, and the walk
 #   along the front does the rest.
 # * **Sect. 4.2**: explore leads NSGA-II on both indicators at both budgets, but its
@@ -357,8 +357,8 @@ plt.show()
 # %% [markdown]
 # On Sect. 4.1 and 4.2 explore's line lies below every other method's at each of its
 # budgets, but more evaluations still buy the baselines more: on Sect. 4.1 NSGA-II at
-# 49,852 evaluations (shortfall 6.864e-05, IGD+ 2.957e-05) is ahead of explore at 7,019
-# (1.171e-04, 4.994e-05). On Sect. 4.2 explore at 157,003 is ahead of NSGA-II and SCM +
+# 49,852 evaluations (shortfall 6.684e-05, IGD+ 2.963e-05) is ahead of explore at 7,019
+# (1.207e-04, 5.008e-05). On Sect. 4.2 explore at 157,003 is ahead of NSGA-II and SCM +
 # descent at 380,958 (shortfall 3.389e-04 against 4.074e-04 and 4.049e-04; IGD+
 # 2.857e-04 against 3.532e-04 and 3.192e-04). On the DC motor the lines of explore and
 # NSGA-II cross in hypervolume between the two budgets.
@@ -383,18 +383,18 @@ display(ablation)
 # %% [markdown]
 # What a part buys depends on the problem:
 #
-# * **The continuation** helps everywhere: without it the shortfall is 1.32 to 2.79
+# * **The continuation** helps everywhere: without it the shortfall is 1.38 to 2.79
 #   times explore's (Sect. 4.1 at 702 and the DC motor at 18,441).
-# * **The strata** carry Sect. 4.1 (2.06 and 2.65 times without them; there they are
+# * **The strata** carry Sect. 4.1 (2.14 and 2.71 times without them; there they are
 #   the faces of the quotient's box) and the DC motor (3.71 and 6.60). On Sect. 4.2,
 #   whose Pareto set lies on two faces, they *cost*: without them the shortfall is 0.82
 #   times explore's at 15,700 and 0.90 at 157,003, the IGD+ 1.00 and 0.97 — the walk,
 #   which keeps to the bounds of the box, reaches the faces itself, and does more with
 #   the face grids' evaluations.
-# * **Conservative deletion with recovery** changes nothing on Sect. 4.1, helps on the
-#   DC motor at 1,844 (1.26 on the shortfall, 0.97 on IGD+) and hardly at 18,441
-#   (1.02), and costs on Sect. 4.2: without it the shortfall is 0.78 times explore's at
-#   15,700 and 0.80 at 157,003.
+# * **Conservative deletion with recovery** hardly changes Sect. 4.1 (0.99 on IGD+ at
+#   7,019, 1.00 elsewhere), helps on the DC motor at 1,844 (1.26 on the shortfall, 0.97
+#   on IGD+) and hardly at 18,441 (1.02), and costs on Sect. 4.2: without it the
+#   shortfall is 0.78 times explore's at 15,700 and 0.80 at 157,003.
 #
 # On Sect. 4.2, then, explore's defaults are not its best variant: without recovery its
 # shortfall at 157,003 would be 2.695e-04 instead of 3.389e-04, still short of a
@@ -503,17 +503,17 @@ plt.show()
 # (median and IQR), **in the region of interest** — the scale the conclusions rest on:
 #
 # * **Sect. 4.1, 7,019 evaluations: NSGA-II leads by far.** SCM + descent's HV shortfall
-#   is 14.61 times and its thinned IGD+ 16.31 times NSGA-II's median (1.167e-02 against
-#   7.983e-04 [IQR 3.7e-05]; 5.556e-03 against 3.405e-04 [3.2e-05]); the full range says
-#   the same (14.86 and 16.31). SCM + descent is ahead of MOEA/D (shortfall 2.737e-02,
-#   IGD+ 1.366e-02). The paper's grid keeps 65 cells; $t_p$, a multiple of the 0.05 s
+#   is 14.45 times and its thinned IGD+ 16.54 times NSGA-II's median (1.166e-02 against
+#   8.071e-04 [IQR 1.3e-04]; 5.540e-03 against 3.349e-04 [3.8e-05]); the full range says
+#   the same (14.96 and 16.37). SCM + descent is ahead of MOEA/D (shortfall 2.703e-02,
+#   IGD+ 1.506e-02). The paper's grid keeps 65 cells; $t_p$, a multiple of the 0.05 s
 #   sample time, is piecewise constant in the weights, so the descent's difference
 #   quotients are 0 or jumps; and the weights' scale invariance makes a
 #   three-dimensional grid sample a two-dimensional family of designs.
 # * **Sect. 4.1, 49,852 evaluations** (a 40 × 60 × 20 grid, then the descent):
-#   **NSGA-II's lead grows**: SCM + descent's shortfall is 66.76 and its thinned IGD+
-#   71.72 times NSGA-II's median (4.582e-03 against 6.864e-05 [1.3e-05]; 2.121e-03
-#   against 2.957e-05 [1.8e-06]). MOEA/D is last (shortfall 2.000e-02).
+#   **NSGA-II's lead grows**: SCM + descent's shortfall is 68.64 and its thinned IGD+
+#   71.31 times NSGA-II's median (4.588e-03 against 6.684e-05 [1.0e-05]; 2.113e-03
+#   against 2.963e-05 [2.5e-06]). MOEA/D is last (shortfall 2.042e-02).
 # * **Sect. 4.2, 58,083 evaluations: NSGA-II leads**, by a sixth in HV shortfall and a
 #   quarter in IGD+: SCM + descent's shortfall is 1.16 and its thinned IGD+ 1.26 times
 #   NSGA-II's median (1.533e-03 against 1.317e-03 [1.2e-04]; 1.164e-03 against 9.225e-04
@@ -543,14 +543,14 @@ plt.show()
 #   at its start.
 # * **pymoo's `res.F` is far worse than the archive** of the same run: in Sect. 4.2 its
 #   shortfall is 12 times the archive's at 58,083 evaluations (1.599e-02 against
-#   1.331e-03, from 399 points against 30,841) and 13 times at 380,958; in Sect. 4.1 7
-#   times at 7,019 evaluations and 20 times at 49,852, in the DC motor 6 times. Every
+#   1.331e-03, from 399 points against 30,841) and 13 times at 380,958; in Sect. 4.1 8
+#   times at 7,019 evaluations and 13 times at 49,852, in the DC motor 6 times. Every
 #   evolutionary figure here, but those rows, is the archive's.
 #
 # **On the paper's claim** that a genetic algorithm may miss parts of the front: these
 # numbers do not support it for NSGA-II, whose archive's thinned IGD+ in the region —
 # the mean distance of the held-out reference's boxes from what it dominates — is
-# between 2.957e-05 and 9.225e-04 of the normalised range in Sect. 4.1 and 4.2 at every
+# between 2.963e-05 and 9.225e-04 of the normalised range in Sect. 4.1 and 4.2 at every
 # budget here (7.181e-03 in the four-objective DC motor, where SCM + descent's is
 # 2.841e-02); MOEA/D's hypervolume in the region is below NSGA-II's in every case. What
 # SCM offers is a deterministic, complete picture of the front on its grid from one run.
@@ -562,7 +562,7 @@ plt.show()
 # **explore**, the project's budgeted cell mapping, on the same references and in the
 # same region, leads where SCM + descent does not, though not everywhere by the margin
 # the project set for it. On Sect. 4.1 it meets that margin: its shortfall and IGD+ are
-# 0.15 and 0.15 times NSGA-II's median at 7,019 evaluations, 0.08 and 0.07 at 702. On
+# 0.15 and 0.15 times NSGA-II's median at 7,019 evaluations, 0.07 and 0.06 at 702. On
 # Sect. 4.2 it leads NSGA-II by about half (0.49 and 0.52 at the paper's 157,003, with
 # 10 seeds of each baseline; 0.65 and 0.55 at 15,700), not by the quarter asked, which
 # lies below what a uniform lattice of the whole budget on the front's two faces

@@ -347,20 +347,20 @@ Table([Column("q", fmt="d"), Column("scale", kind="text"),
 # %% [markdown]
 # Read per rung, in the region of interest, which is what the comparison rests on:
 #
-# * **q = 4**: explore's HV shortfall is 0.40 times NSGA-II's median, but its thinned
-#   IGD+ 1.19 times: it covers the front's extent better and lies a little further from
+# * **q = 4**: explore's HV shortfall is 0.45 times NSGA-II's median, but its thinned
+#   IGD+ 1.09 times: it covers the front's extent better and lies a little further from
 #   it. A split, not a lead.
-# * **q = 5**: explore leads on both: its shortfall is below zero (-0.29 times NSGA-II's
+# * **q = 5**: explore leads on both: its shortfall is below zero (-0.13 times NSGA-II's
 #   median: its front dominates part of this reference, which is not dense enough there
-#   to judge it), its IGD+ 0.70 times NSGA-II's median.
-# * **q = 6**: NSGA-II leads on both, explore's shortfall 1.32 times and its IGD+ 1.84
+#   to judge it), its IGD+ 0.84 times NSGA-II's median.
+# * **q = 6**: NSGA-II leads on both, explore's shortfall 1.31 times and its IGD+ 1.89
 #   times NSGA-II's median. At 100,130 evaluations in six dimensions, explore's first
 #   grid and its one subdivision take a fifth of the budget (the share printed under
 #   the phases tables) and put almost nothing on the front; the walk along the front
 #   does the rest from a late start.
 #
-# Over the full range explore leads at q = 4 and 5 (0.35 and 0.76 times, -1.07 and 0.46
-# times) and loses at q = 6 by 108.92 times on the shortfall and 4.11 times on IGD+:
+# Over the full range explore leads at q = 4 and 5 (0.46 and 0.87 times, -0.76 and 0.46
+# times) and loses at q = 6 by 180.90 times on the shortfall and 4.26 times on IGD+:
 # outside the region of interest, explore's six-parameter front misses much of what
 # NSGA-II's archive reaches. The phases tables say where explore's front comes from: on
 # these rungs mostly from the walk along the front, little from the grids, whose cells
@@ -444,20 +444,20 @@ Table([Column("budget", fmt=".0e")]
 # Read together, the numbers above say:
 #
 # * **NSGA-II leads at every q in the region of interest, and the gap widens fast with
-#   q.** SCM's HV shortfall and thinned IGD+ are 1.34 and 1.50 times NSGA-II's median at
-#   q = 3, 4.79 and 15.37 at q = 4, 124.33 and 55.35 at q = 5, and 141.08 and 18.31 at
+#   q.** SCM's HV shortfall and thinned IGD+ are 1.49 and 1.56 times NSGA-II's median at
+#   q = 3, 4.52 and 13.36 at q = 4, 148.83 and 56.44 at q = 5, and 141.18 and 19.33 at
 #   q = 6. Only at q = 3 and over the full range, where one creeping response sets the
-#   $t_p$ scale, is SCM ahead (0.83 and 0.94). A continuous optimiser puts its
+#   $t_p$ scale, is SCM ahead (0.76 and 0.93). A continuous optimiser puts its
 #   evaluations where the front is; a grid spends them evenly, and in five or six
 #   dimensions almost all of the box is far from the front. The descent map does not
 #   rescue the grid: most cells are fixed points of it (flat objectives), so a round is
 #   close to a brute-force filter.
 # * **explore, the project's budgeted cell mapping, closes most of that gap, not all of
 #   it.** At the same evaluations and on the same references it leads NSGA-II on both
-#   indicators at q = 5 (a shortfall below zero, an IGD+ of 0.70 times its median),
-#   splits at q = 4 (a smaller shortfall, 0.40 times, a larger IGD+, 1.19 times), is
-#   behind on both at q = 6 (1.32 and 1.84 times), and over the full range loses at
-#   q = 6 by far (108.92 times). On the larger `"full"` references, in the region of
+#   indicators at q = 5 (a shortfall below zero, an IGD+ of 0.84 times its median),
+#   splits at q = 4 (a smaller shortfall, 0.45 times, a larger IGD+, 1.09 times), is
+#   behind on both at q = 6 (1.31 and 1.89 times), and over the full range loses at
+#   q = 6 by far (180.90 times). On the larger `"full"` references, in the region of
 #   interest, it has the smaller shortfall at q = 4 and at q = 5's full budget, but its
 #   IGD+ is never half NSGA-II's, and at a tenth of q = 5's budget NSGA-II leads; over
 #   the full range its IGD+ is below half at q = 4 (0.49 and 0.38 times), but its
@@ -466,11 +466,11 @@ Table([Column("budget", fmt=".0e")]
 #   every front design; the grid, the subdivision and the strata on the box's faces find
 #   where to start.
 # * **The added variables pay off**: the best values of the references move from $t_p$ =
-#   0.09399 s and $e_{IAE}$ = 0.04541 at q = 3 to 0.0714 and 0.03603 with the filter (q
-#   = 4, NSGA-II's $T_f$ from 0.021 to 0.028 s, inside its box) and to 0.04279 and
-#   0.03333 with both set-point weights (q = 6, NSGA-II's $c$ from 0.809 to 1.000,
-#   median 0.985). The proportional weight $b$ wants its upper bound (NSGA-II's median
-#   0.976 at q = 5, and $b = 1$ is one of the faces its reference lies on), which is the
+#   0.09399 s and $e_{IAE}$ = 0.04541 at q = 3 to 0.0714 and 0.036 with the filter (q
+#   = 4, NSGA-II's $T_f$ from 0.021 to 0.028 s, inside its box) and to 0.0428 and
+#   0.03333 with both set-point weights (q = 6, NSGA-II's $c$ from 0.803 to 1.000,
+#   median 0.993). The proportional weight $b$ wants its upper bound (NSGA-II's median
+#   0.977 at q = 5, and $b = 1$ is one of the faces its reference lies on), which is the
 #   four-parameter loop again. A grid pays twice for such a variable: six times the
 #   cells, and centres that never reach the bound (SCM's $b$ stops at 0.958, its 90 %
 #   quantile above and the top centre, 23/24, of 6 cells split in two). (The objectives

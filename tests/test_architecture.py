@@ -6,7 +6,7 @@ The layers form a DAG, not a ladder (siblings on one floor do not import each ot
     paper  |  show               problems, evaluation, the two halves
     problems  |  evaluation      the two halves
     control  |  cellmapping      nothing of each other
-    bottom: _backend, _checks, _files, _progress   no layer
+    bottom: _arithmetic, _backend, _checks, _files, _progress   no layer
 
 and beside ``app`` the module ``testing`` (the tests' oracles and toy problem, which
 imports the layers below ``show`` and which nothing of the package imports).
@@ -33,7 +33,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scmpaper"
-BOTTOM = {"_backend", "_checks", "_files", "_progress"}
+BOTTOM = {"_arithmetic", "_backend", "_checks", "_files", "_progress"}
 #: Which layers each layer may import (besides its own and the bottom modules).
 ALLOWED = {
     "cellmapping": set(),

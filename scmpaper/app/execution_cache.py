@@ -16,6 +16,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
+from .._arithmetic import pinned_environment
 from .._files import atomic_write
 
 #: The jupyter-cache folder inside the build folder.
@@ -46,14 +47,15 @@ def package_fingerprint() -> str:
     str
         Hex digest over the relative path and content of every ``*.py`` and ``*.js`` file
         of the installed ``scmpaper`` package but the build's own (:data:`BUILD_MODULES`),
-        the kernels' configuration (:data:`KERNEL_CONFIG`) and
-        every file of ``data/``.
+        the kernels' configuration (:data:`KERNEL_CONFIG`), their environment's code
+        paths (:func:`scmpaper._arithmetic.pinned_environment`) and every file of ``data/``.
     """
     import scmpaper
 
     from .results import DATA
 
     h = hashlib.sha256(KERNEL_CONFIG.encode())
+    h.update(json.dumps(pinned_environment(), sort_keys=True).encode())
     package = Path(scmpaper.__file__).parent
     files = [(p, p.relative_to(package)) for p in sorted(package.rglob("*"))
              if p.suffix in (".py", ".js")

@@ -19,6 +19,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from .._arithmetic import pin
 from .._files import atomic_write
 from .notebooks import execute, is_ignored, read_notebook
 
@@ -100,6 +101,9 @@ def strip_for_reference(nb):
 def build_reference(script: Path, references: Path = REFERENCES, timeout: int = 1800) -> Path:
     """Execute `script` in a fresh kernel (cwd = its folder) and write its reference, atomically.
 
+    The kernel runs in :func:`scmpaper._arithmetic.pinned_environment` (set in this
+    process's environment, where not set already), as the notebook regression's kernels do.
+
     Parameters
     ----------
     script : Path
@@ -118,6 +122,7 @@ def build_reference(script: Path, references: Path = REFERENCES, timeout: int = 
 
     from .interrupt import in_thread
 
+    pin()  # the kernel takes the code paths of every CPU (scmpaper._arithmetic)
     nb = read_notebook(script)
     nb.metadata.pop("jupytext", None)
     in_thread(execute, nb, script.parent, timeout=timeout)  # Ctrl-C stays the command's

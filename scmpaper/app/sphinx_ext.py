@@ -42,6 +42,7 @@ from typing import Any
 from docutils import nodes
 from docutils.parsers.rst import Directive, directives
 
+from .._arithmetic import pinned_environment
 from .._files import sync_tree
 from .._progress import ENV as PROGRESS_ENV
 from ..show.page import plotlyjs_source
@@ -160,6 +161,8 @@ def _builder_inited(app) -> None:
     progress_file.touch()
     new = {"IPYTHONDIR": str(ipython), ENV_RENDER: "html",
            "PYDEVD_DISABLE_FILE_VALIDATION": "1", PROGRESS_ENV: str(progress_file)}
+    # the stored outputs' code paths (scmpaper._arithmetic), unless the user set their own
+    new |= {k: v for k, v in pinned_environment().items() if k not in os.environ}
     app._scmpaper_env = ({k: os.environ.get(k) for k in new}, ipython)
     os.environ.update(new)
     app._scmpaper_watch = _ProgressWatch(app, progress_file)

@@ -28,6 +28,7 @@ from typing import Any
 import moocore
 import numpy as np
 
+from .._arithmetic import code_paths
 from .._progress import report
 from . import cache
 from .baseline import History, run_moea_built
@@ -152,7 +153,9 @@ class Campaign:
     store : path-like, optional
         A folder keeping every finished run (verified, :mod:`scmpaper.evaluation.cache`):
         a run submitted again with the same builder, algorithm, budget, seed and options is
-        read from it instead of run, so that a long campaign can be interrupted and resumed.
+        read from it instead of run, so that a long campaign can be interrupted and resumed
+        (and on the same arithmetic's code paths, :func:`scmpaper._arithmetic.code_paths`:
+        a run on other paths can come out different).
 
     Examples
     --------
@@ -207,7 +210,7 @@ class Campaign:
         self._outcomes.pop(k, None)  # a run submitted again runs again (or is read again)
         if self._store is not None:
             what = json.dumps([key, _describe(build), algorithm, int(budget), int(seed),
-                               sorted(options.items())], default=str)
+                               sorted(options.items()), code_paths()], default=str)
             fingerprint = hashlib.sha256(what.encode()).hexdigest()
             path = self._store / f"run-{fingerprint[:20]}.npz"
             self._stored[k] = (path, fingerprint)

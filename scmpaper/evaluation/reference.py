@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from .._arithmetic import code_paths
 from .._checks import one_of, whole_number
 from ..cellmapping.pareto import nondominated
 from . import cache
@@ -350,7 +351,9 @@ def fingerprint(problem: Any, parts: tuple[Part, ...]) -> str:
         Its name, variable and objective names, overshoot convention, box and objective
         values at 8 fixed Sobol designs (a change of the objectives' code changes them).
     parts : tuple of Part
-        The recipe.
+        The recipe. The key also holds the arithmetic's code paths
+        (:func:`scmpaper._arithmetic.code_paths`): an evolutionary part's archive depends
+        on them.
 
     Returns
     -------
@@ -363,7 +366,8 @@ def fingerprint(problem: Any, parts: tuple[Part, ...]) -> str:
                         ("name", "variable_names", "objective_names", "overshoot")],
             "bounds": np.asarray(problem.bounds).tolist(),
             "probe": [float(f"{v:.12g}") for v in values.ravel()],
-            "parts": [[type(p).__name__, asdict(p)] for p in parts]}
+            "parts": [[type(p).__name__, asdict(p)] for p in parts],
+            "code_paths": code_paths()}
     return hashlib.sha256(json.dumps(desc, sort_keys=True).encode()).hexdigest()
 
 
