@@ -2,15 +2,20 @@
 
 The notebooks that nbval runs (``scmpaper.app.nbval_scripts``) take minutes each, so their
 cells are marked ``slow`` like every test over 5 s: ``pytest -m "not slow"`` is the inner
-loop and leaves them out; a plain ``pytest`` runs them. The hook lives here, at the root,
-so that it applies however the notebooks are named on the command line.
+loop and leaves them out; a plain ``pytest`` runs them. The hooks live here, at the root,
+so that they apply however the notebooks are named on the command line.
 
-The notebooks' kernels inherit this process's environment, pinned at start-up to the code
-paths that the stored outputs were executed on, every CPU's (``scmpaper._arithmetic``):
-without it, a long evolutionary run on another CPU can end elsewhere.
+A notebook's kernel starts in the environment of the code paths its stored outputs were
+executed on, every CPU's (``scmpaper._arithmetic``): without it, a long evolutionary run
+on another CPU ends elsewhere. Only the kernels: this process and the children of the unit
+tests keep one set of paths, so that a test comparing a worker's run with the same run made
+here compares like with like.
 """
 
 from __future__ import annotations
+
+import os
+from collections.abc import Iterator
 
 import pytest
 from nbval.plugin import IPyNbCell
@@ -18,9 +23,15 @@ from nbval.plugin import IPyNbCell
 from scmpaper._arithmetic import pin
 
 
-def pytest_configure(config: pytest.Config) -> None:
-    """Pin the environment the notebooks' kernels (and every child process) start in."""
-    pin()
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item: pytest.Item) -> Iterator[None]:
+    """Set up a notebook's cell (the first starts its kernel) in the pinned environment."""
+    new = pin() if isinstance(item, IPyNbCell) else {}
+    try:
+        yield
+    finally:
+        for key in new:
+            os.environ.pop(key, None)
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

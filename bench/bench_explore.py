@@ -8,7 +8,7 @@ tenth of it. This script measures it and says, per case, whether it holds and by
 * Problems (``--problem``): ``sect42`` (the paper's 157,003 evaluations and 15,700),
   ``sect41`` (notebook 04's 7,019 and 702), ``dcmotor`` (notebook 05's 18,441 and 1,844;
   ``examples/dc_motor.toml``), ``ladder4`` and ``ladder5`` (the oscillator ladder of notebook
-  06 at q = 4 and 5: its SCM budgets 4,529 and 22,811, and a tenth).
+  06 at q = 4 and 5: its SCM budgets 4,530 and 22,553, and a tenth).
 * Yardstick (:mod:`scmpaper.paper.yardsticks`, issue 22): the problem's held-out ``"full"``
   reference, which no judged run built; the region scale (the problem's region of
   interest, else each objective up to the reference's 99.5th percentile) is what the
@@ -85,8 +85,8 @@ SETUPS = {
     "sect42": (pid_oscillator, False, 157_003, ("sect42", None)),
     "sect41": (lqr_foptd, True, 7_019, ("sect41", None)),
     "dcmotor": (dc_motor, False, 18_441, ("dcmotor", None)),
-    "ladder4": (functools.partial(oscillator_gains, 4), False, 4_529, ("ladder", 4)),
-    "ladder5": (functools.partial(oscillator_gains, 5), False, 22_811, ("ladder", 5)),
+    "ladder4": (functools.partial(oscillator_gains, 4), False, 4_530, ("ladder", 4)),
+    "ladder5": (functools.partial(oscillator_gains, 5), False, 22_553, ("ladder", 5)),
 }
 
 

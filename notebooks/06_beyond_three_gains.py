@@ -406,23 +406,29 @@ display(comparison_tables.lead_table(cases, "explore / the best baseline's media
                                             "below 1 and IGD+ at most 0.5"))
 
 # %% [markdown]
-# On these references the goal is **not met on either rung**, in the region of interest:
+# On these references the goal is **met in one case of the four, and narrowly**, in the
+# region of interest:
 #
-# * **q = 4**: explore's HV shortfall is below NSGA-II's median at both budgets (0.68
-#   times at 4,529, 0.46 at 453), its IGD+ too, but not by half (0.56 and 0.68 times).
-# * **q = 5**: at 22,811 evaluations the shortfall is 0.51 times NSGA-II's, but its IGD+
-#   1.24 times: explore reaches more of the front and lies further from it. At a tenth
-#   of the budget, 2,281, NSGA-II leads on both (explore 1.18 and 1.79 times): in five
-#   dimensions explore's grids find almost nothing on the front with so few evaluations,
-#   and its walk, with the rest, places a thin front (`BENCHMARKS.md` has its phases).
+# * **q = 4**: at 4,530 evaluations explore's HV shortfall is 1.04 times NSGA-II's
+#   median (a tie, well inside NSGA-II's IQR) and its IGD+ 0.66 times. At 453 its
+#   shortfall is 0.39 times and its IGD+ 0.50 times NSGA-II's median: the goal by its
+#   letter (the best baseline is the one with the smaller shortfall), and only just;
+#   MOEA/D's IGD+ is the smaller there, and explore's is 0.54 times it (the table above
+#   takes each indicator's best).
+# * **q = 5**: at 22,553 evaluations the shortfall is 0.36 times NSGA-II's, but its IGD+
+#   0.91 times: explore reaches more of the front and lies about as far from it. At a
+#   tenth of the budget, 2,255, its shortfall is 0.92 times and its IGD+ 1.74 times
+#   NSGA-II's: in five dimensions explore's grids find almost nothing on the front with
+#   so few evaluations, and its walk, with the rest, places a thin front
+#   (`BENCHMARKS.md` has its phases).
 #
-# MOEA/D is behind NSGA-II in every case but one (IGD+ over the full range at 453
-# evaluations). The notebook's own references above, built from fewer evaluations, give
-# other factors (at q = 4 a smaller one on the shortfall and a larger one on IGD+, at q
-# = 5 smaller ones on both): a factor of this size depends on the reference, which is
-# why both are shown; the conclusions below rest on both. `BENCHMARKS.md` has the same
-# comparison on Sect. 4.1, Sect. 4.2 and the DC motor of notebook 05, and what each of
-# explore's parts buys (its ablation).
+# MOEA/D is behind NSGA-II in every case but IGD+ at q = 4's 453 evaluations (in the
+# region and over the full range). The notebook's own references above, built from fewer
+# evaluations, give other factors (at q = 4 a smaller one on the shortfall and a larger
+# one on IGD+, at q = 5 smaller ones on both): a factor of this size depends on the
+# reference, which is why both are shown; the conclusions below rest on both.
+# `BENCHMARKS.md` has the same comparison on Sect. 4.1, Sect. 4.2 and the DC motor of
+# notebook 05, and what each of explore's parts buys (its ablation).
 
 # %% [markdown]
 # ## What a fixed budget buys in more dimensions
@@ -458,10 +464,11 @@ Table([Column("budget", fmt=".0e")]
 #   splits at q = 4 (a smaller shortfall, 0.45 times, a larger IGD+, 1.09 times), is
 #   behind on both at q = 6 (1.31 and 1.89 times), and over the full range loses at
 #   q = 6 by far (180.90 times). On the larger `"full"` references, in the region of
-#   interest, it has the smaller shortfall at q = 4 and at q = 5's full budget, but its
-#   IGD+ is never half NSGA-II's, and at a tenth of q = 5's budget NSGA-II leads; over
-#   the full range its IGD+ is below half at q = 4 (0.49 and 0.38 times), but its
-#   shortfall at 4,529 evaluations is 1.36 times NSGA-II's. What carries explore is not
+#   interest, it has the smaller shortfall in three cases of four (at q = 4's 4,530 it
+#   ties, 1.04 times), meets the goal at q = 4's 453 by its letter (IGD+ 0.50 times
+#   NSGA-II's, 0.54 times MOEA/D's), and at q = 5's tenth its IGD+ is 1.74 times
+#   NSGA-II's; over the full range its shortfall at q = 4's 4,530 and q = 5's 2,255 is
+#   1.51 and 1.55 times NSGA-II's. What carries explore is not
 #   the grid: its walk along the front spends most of the evaluations and finds almost
 #   every front design; the grid, the subdivision and the strata on the box's faces find
 #   where to start.

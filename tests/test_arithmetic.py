@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+from nbval.plugin import IPyNbCell
 
 from scmpaper import _arithmetic
 from scmpaper._arithmetic import PINNED_BLAS, PINNED_CPU, code_paths, pin, pinned_environment
@@ -80,10 +83,32 @@ def test_nothing_is_pinned_off_x86(monkeypatch):
     assert pin(env) == {} and env == {}
 
 
+def _root_conftest():
+    """The repository's root conftest.py, imported as a module of its own."""
+    spec = importlib.util.spec_from_file_location("root_conftest",
+                                                  Path(__file__).parents[1] / "conftest.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 @needs_x86
-def test_the_test_session_pinned_the_environment_its_kernels_start_in():
-    # the root conftest.py pins it at start-up (a user's own values win)
-    assert all(key in os.environ for key in pinned_environment())
+def test_a_notebooks_kernel_starts_pinned_and_the_rest_of_the_session_does_not(monkeypatch):
+    for key in pinned_environment():
+        monkeypatch.delenv(key, raising=False)
+    hook = _root_conftest().pytest_runtest_setup
+    cell = object.__new__(IPyNbCell)  # nbval's cell item: its setup starts the kernel
+    during = hook(cell)
+    next(during)
+    assert all(os.environ.get(k) == v for k, v in pinned_environment().items())
+    with pytest.raises(StopIteration):
+        next(during)
+    assert not any(k in os.environ for k in pinned_environment())  # restored after
+    other = hook(object())  # any other test's setup leaves the environment alone
+    next(other)
+    assert not any(k in os.environ for k in pinned_environment())
+    with pytest.raises(StopIteration):
+        next(other)
 
 
 @needs_x86
