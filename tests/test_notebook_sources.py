@@ -15,6 +15,7 @@ After an intended change to a notebook, refresh its reference on purpose:
 """
 
 import difflib
+import os
 import re
 import subprocess
 import sys
@@ -115,7 +116,9 @@ def test_nbval_runs_the_script_as_typed_and_shows_a_diff_when_an_output_moves(tm
     (folder / "reference").mkdir(parents=True)
     script = folder / "01_tiny.py"
     script.write_text(SCRIPT)
+    before = dict(os.environ)
     build_reference(script, folder / "reference")
+    assert dict(os.environ) == before  # its kernel ran pinned; this process is as it was
     # the script passes against its stored outputs, and a folder run collects the script,
     # not its reference
     ok = _pytest("--nbval", "notebooks", cwd=tmp_path)

@@ -15,6 +15,7 @@ script; a test fails when it does not, so a reference cannot silently go stale.
 from __future__ import annotations
 
 import difflib
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -101,8 +102,9 @@ def strip_for_reference(nb):
 def build_reference(script: Path, references: Path = REFERENCES, timeout: int = 1800) -> Path:
     """Execute `script` in a fresh kernel (cwd = its folder) and write its reference, atomically.
 
-    The kernel runs in :func:`scmpaper._arithmetic.pinned_environment` (set in this
-    process's environment, where not set already), as the notebook regression's kernels do.
+    The kernel starts in :func:`scmpaper._arithmetic.pinned_environment` (a variable
+    already set keeps its value), as the notebook regression's kernels do; this process's
+    environment is as it was afterwards.
 
     Parameters
     ----------
@@ -122,10 +124,14 @@ def build_reference(script: Path, references: Path = REFERENCES, timeout: int = 
 
     from .interrupt import in_thread
 
-    pin()  # the kernel takes the code paths of every CPU (scmpaper._arithmetic)
     nb = read_notebook(script)
     nb.metadata.pop("jupytext", None)
-    in_thread(execute, nb, script.parent, timeout=timeout)  # Ctrl-C stays the command's
+    pinned = pin()  # the kernel takes the code paths of every CPU (scmpaper._arithmetic)
+    try:
+        in_thread(execute, nb, script.parent, timeout=timeout)  # Ctrl-C stays the command's
+    finally:
+        for key in pinned:  # this process's own environment as it was
+            os.environ.pop(key, None)
     strip_for_reference(nb)
     text = nbformat.writes(nb)
     return atomic_write(reference_for(script, references),
