@@ -77,7 +77,7 @@ def _host_has_x86_64_v3() -> bool:
 
 
 def pinned_environment() -> dict[str, str]:
-    """The environment variables that make numpy's and numba's code paths every CPU's.
+    """The environment variables that make numpy's, OpenBLAS's and numba's paths every CPU's.
 
     The same in every process on this machine, pinned or not.
 
@@ -137,7 +137,7 @@ def restart_pinned() -> None:
 
 
 def code_paths() -> dict[str, object]:
-    """The code paths this process's arithmetic takes: numpy's dispatch, numba's target.
+    """The code paths this process's arithmetic takes: numpy's, OpenBLAS's and numba's.
 
     Returns
     -------
