@@ -14,24 +14,20 @@ here compares like with like.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
+from contextlib import nullcontext
 
 import pytest
 from nbval.plugin import IPyNbCell
 
-from scmpaper._arithmetic import pin
+from scmpaper._arithmetic import pinned
 
 
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_setup(item: pytest.Item) -> Iterator[None]:
     """Set up a notebook's cell (the first starts its kernel) in the pinned environment."""
-    new = pin() if isinstance(item, IPyNbCell) else {}
-    try:
+    with pinned() if isinstance(item, IPyNbCell) else nullcontext():
         yield
-    finally:
-        for key in new:
-            os.environ.pop(key, None)
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

@@ -24,8 +24,9 @@ numpy's dispatch off (``NPY_DISABLE_CPU_FEATURES``, read once at import), OpenBL
 Haswell kernels (``OPENBLAS_CORETYPE``, both numpy's and scipy's copy) and numba compiling
 for x86-64-v3 (``NUMBA_CPU_NAME``). glibc's libm needs no variable: it takes its FMA code
 on every such CPU. The notebooks' checks and their stored outputs are executed in it
-(:func:`pin`): ``pytest``'s notebook regression, ``scmpaper references`` and ``scmpaper
-render``, and the benchmarks whose rows notebook 04 runs again (:func:`restart_pinned`).
+(:func:`pin`, :func:`pinned`): ``pytest``'s notebook regression, ``scmpaper references``
+and ``scmpaper render``, and the benchmarks whose rows notebook 04 runs again
+(:func:`restart_pinned`).
 Interactive sessions keep the fastest paths of their CPU; where an evolutionary run is
 long (notebook 06 at q = 5 and 6) what they print can then differ from the stored
 outputs.
@@ -41,7 +42,8 @@ from __future__ import annotations
 import os
 import platform
 import sys
-from collections.abc import MutableMapping
+from collections.abc import Iterator, MutableMapping
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -123,6 +125,29 @@ def pin(environ: MutableMapping[str, str] | None = None) -> dict[str, str]:
     return new
 
 
+@contextmanager
+def pinned(environ: MutableMapping[str, str] | None = None) -> Iterator[dict[str, str]]:
+    """:func:`pin` for the processes started inside the block, then `environ` as it was.
+
+    Parameters
+    ----------
+    environ : mutable mapping, optional
+        Default ``os.environ``.
+
+    Yields
+    ------
+    dict of str to str
+        The variables that were set (and are removed again when the block ends).
+    """
+    environ = os.environ if environ is None else environ
+    new = pin(environ)
+    try:
+        yield new
+    finally:
+        for key in new:
+            environ.pop(key, None)
+
+
 def restart_pinned() -> None:
     """Start this script again in the pinned environment, unless it already runs in it.
 
@@ -152,5 +177,5 @@ def code_paths() -> dict[str, object]:
             "numba_cpu": os.environ.get("NUMBA_CPU_NAME") or "host"}
 
 
-__all__ = ["PINNED_BLAS", "PINNED_CPU", "code_paths", "pin", "pinned_environment",
+__all__ = ["PINNED_BLAS", "PINNED_CPU", "code_paths", "pin", "pinned", "pinned_environment",
            "restart_pinned"]

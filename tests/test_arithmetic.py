@@ -13,7 +13,14 @@ import pytest
 from nbval.plugin import IPyNbCell
 
 from scmpaper import _arithmetic
-from scmpaper._arithmetic import PINNED_BLAS, PINNED_CPU, code_paths, pin, pinned_environment
+from scmpaper._arithmetic import (
+    PINNED_BLAS,
+    PINNED_CPU,
+    code_paths,
+    pin,
+    pinned,
+    pinned_environment,
+)
 
 X86 = bool(pinned_environment())
 needs_x86 = pytest.mark.skipif(not X86, reason="the pinned paths are x86-64's")
@@ -74,6 +81,17 @@ def test_pin_sets_what_is_missing_and_keeps_what_the_user_set():
     assert new == {k: v for k, v in wanted.items() if k != "NUMBA_CPU_NAME"}
     assert pin(env) == {}
     assert env == {"NUMBA_CPU_NAME": "generic"} | new
+
+
+def test_pinned_sets_what_is_missing_for_the_block_only():
+    env = {"NUMBA_CPU_NAME": "generic", "HOME": "/home/someone"}
+    with pinned(env) as new:
+        assert new == {k: v for k, v in pinned_environment().items() if k != "NUMBA_CPU_NAME"}
+        assert env == {"NUMBA_CPU_NAME": "generic", "HOME": "/home/someone"} | new
+    assert env == {"NUMBA_CPU_NAME": "generic", "HOME": "/home/someone"}
+    with pytest.raises(KeyboardInterrupt), pinned(env):
+        raise KeyboardInterrupt  # an interrupted block restores the environment too
+    assert env == {"NUMBA_CPU_NAME": "generic", "HOME": "/home/someone"}
 
 
 def test_nothing_is_pinned_off_x86(monkeypatch):

@@ -15,12 +15,11 @@ script; a test fails when it does not, so a reference cannot silently go stale.
 from __future__ import annotations
 
 import difflib
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
 
-from .._arithmetic import pin
+from .._arithmetic import pinned
 from .._files import atomic_write
 from .notebooks import execute, is_ignored, read_notebook
 
@@ -126,12 +125,8 @@ def build_reference(script: Path, references: Path = REFERENCES, timeout: int = 
 
     nb = read_notebook(script)
     nb.metadata.pop("jupytext", None)
-    pinned = pin()  # the kernel takes the code paths of every CPU (scmpaper._arithmetic)
-    try:
+    with pinned():  # the kernel takes the code paths of every CPU (scmpaper._arithmetic)
         in_thread(execute, nb, script.parent, timeout=timeout)  # Ctrl-C stays the command's
-    finally:
-        for key in pinned:  # this process's own environment as it was
-            os.environ.pop(key, None)
     strip_for_reference(nb)
     text = nbformat.writes(nb)
     return atomic_write(reference_for(script, references),
