@@ -8,7 +8,9 @@ is shared, so only the ratios mean something):
   poles and modes of the 3 x 3 loop (characteristic polynomial, cubic, residues: this
   package's own routines, priced as they run), the walk's points times one step of a walk
   over the design's modes (complex multiplies, y and y', one comparison), one complex
-  exponential per mode and grid segment and one per refined root and mode;
+  exponential per mode and grid segment and one per refined root and mode; the floor is
+  also given in units of numpy's batched 3 x 3 ``eig``, the unit of issue 26's goal for
+  ``pid_oscillator().evaluate`` (``bench_objectives.eig_unit``, measured in this run);
 * **LQR kernel** (Sect. 4.1, 100,000 designs): the 2 x 2 doubling iteration (priced as it
   runs) and, per sample of the 100, a 12-term dot product with four partial sums and the
   2-state update;
@@ -26,6 +28,7 @@ import os
 import time
 
 import numpy as np
+from bench_objectives import eig_unit  # the unit of issue 26's goals, measured alike
 from numba import njit
 
 from scmpaper._backend import JIT, set_threads
@@ -153,6 +156,10 @@ def continuous_floor() -> None:
     print(f"floor = modes + {points:.1f} steps + {exps:.1f} exponentials = "
           f"{1e6 * floor:.3f} us; kernel {1e6 * t_kernel:.3f} us: "
           f"{t_kernel / floor:.2f}x the floor")
+    unit = eig_unit()
+    print(f"in units of numpy's batched 3 x 3 eig ({1e6 * unit:.2f} us): the modes "
+          f"{t_modes / unit:.3f}, the floor {floor / unit:.3f}, the kernel "
+          f"{t_kernel / unit:.3f} (issue 26's goal for pid_oscillator().evaluate: 0.26)")
 
 
 @njit(**JIT_LOCAL)

@@ -460,7 +460,6 @@ def _design(Phi, Gam, E, Cx, M, x, ic, fc, need, w, v, lc, omega, lw, Gr, Gi,
         for j in range(N_OBJECTIVES):
             vals[j] = np.inf
         return True
-    n_cand = _pole_frequencies(F, s, dt, fl[FL_CAND])
     peak, err_sum, err_last, worst = _loop2(Phi, Gam, E, Cx, K, s, N, n_steps, ic[IC_TAIL],
                                             vbuf, ys, us)
     if not (worst <= fc[FC_SETTLE_TOL] and math.isfinite(err_sum)):
@@ -472,6 +471,7 @@ def _design(Phi, Gam, E, Cx, M, x, ic, fc, need, w, v, lc, omega, lw, Gr, Gi,
         yss = _steady_output(Phi, Gam, E, Cx, K, s, N, ws[WS_F], ws[WS_GP], piv)
         _sampled(us, n_steps, dt, yss, need, w, v, Y, vals)
     if wanted(need, FREQUENCY_FIRST, N_FREQUENCY):
+        n_cand = _pole_frequencies(F, s, dt, fl[FL_CAND])
         frequency_objectives(DIGITAL_SHIFT, K, lc, omega, lw, Gr, Gi, need[FREQUENCY_FIRST:],
                              fl[FL_CAND], n_cand, fl[FL_RE], fl[FL_IM], vals[FREQUENCY_FIRST:])
     return True

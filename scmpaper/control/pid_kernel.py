@@ -106,8 +106,10 @@ def pid_objectives(X, Ap, Bp, Cp, CA, ic, fc, need, cols, w, v, lc, omega, lw, G
             for j in range(cols.shape[0]):
                 out[i, j] = np.inf
             continue
-        final = final_values(Acl, vec[VEC_B], vec[VEC_C], 0.0, vec[VEC_CU], du, with_u, yss,
-                             uss, ws, N)
+        final = (yss, uss)  # the sampled family's final values come from a solve
+        if wanted(need, SAMPLED_FIRST, N_SAMPLED):
+            final = final_values(Acl, vec[VEC_B], vec[VEC_C], 0.0, vec[VEC_CU], du, with_u,
+                                 yss, uss, ws, N)
         if _time_objectives(q, md, yss, mdu, final, du, lam_max, need, ic, fc, w, v, ex, iw,
                             pk, cx, tab, Y, ub, vals) == HAND_OVER:
             status[i] = HAND_OVER
