@@ -162,11 +162,15 @@ _PROJECT = """() => {
   return {pts: pts, xyz: xyz, gap: gap, box: [rect.left, rect.top, rect.right, rect.bottom]};
 }"""
 
+# The response figure's title and curve; an empty title while plotly is still drawing it
+# (a figure element can exist before its layout and data do, on a busy machine)
 _RESPONSE = """() => {
   const box = document.querySelector("[class*='scmpaper-lv-']");
-  const gd = box.querySelectorAll('.js-plotly-plot')[1];
-  return {title: gd.layout.title.text, x: Array.from(gd.data[0].x || []),
-          y: Array.from(gd.data[0].y || [])};
+  const gd = box && box.querySelectorAll('.js-plotly-plot')[1];
+  const title = gd && gd.layout && gd.layout.title;
+  const trace = gd && gd.data && gd.data[0];
+  return {title: (title && title.text) || '', x: Array.from((trace && trace.x) || []),
+          y: Array.from((trace && trace.y) || [])};
 }"""
 
 
@@ -235,7 +239,8 @@ def test_open_run_and_click_the_linked_view_in_jupyterlab(lab):
                 page.mouse.click(x, y)  # one plain click
                 try:  # the kernel computes the response and sends the new figure back
                     page.wait_for_function(
-                        f"() => ({_RESPONSE})().title !== {json.dumps(before['title'])}",
+                        f"() => {{ const t = ({_RESPONSE})().title; return t.includes('<br>') "
+                        f"&& t !== {json.dumps(before['title'])}; }}",
                         timeout=8_000)
                 except sync_api.TimeoutError:
                     continue  # the design shown already, or a point behind another
