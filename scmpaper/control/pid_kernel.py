@@ -90,6 +90,7 @@ def pid_objectives(X, Ap, Bp, Cp, CA, ic, fc, need, cols, w, v, lc, omega, lw, G
     """
     S = Acl.shape[0]
     with_u = need[U_MAX] != 0
+    sampled = wanted(need, SAMPLED_FIRST, N_SAMPLED)
     freq = wanted(need, FREQUENCY_FIRST, N_FREQUENCY)
     cand = fl[FL_CAND]
     for i in range(X.shape[0]):
@@ -106,8 +107,8 @@ def pid_objectives(X, Ap, Bp, Cp, CA, ic, fc, need, cols, w, v, lc, omega, lw, G
             for j in range(cols.shape[0]):
                 out[i, j] = np.inf
             continue
-        final = (yss, uss)  # the sampled family's final values come from a solve
-        if wanted(need, SAMPLED_FIRST, N_SAMPLED):
+        final = (yss, uss)  # unused: only the sampled family reads final, from a solve
+        if sampled:
             final = final_values(Acl, vec[VEC_B], vec[VEC_C], 0.0, vec[VEC_CU], du, with_u,
                                  yss, uss, ws, N)
         if _time_objectives(q, md, yss, mdu, final, du, lam_max, need, ic, fc, w, v, ex, iw,
